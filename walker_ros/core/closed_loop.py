@@ -1,0 +1,279 @@
+"""In-process closed loop: the simulator and the whole control stack without ROS.
+
+The order of calls is exactly the message flow of the ROS graph in lockstep mode, so a stack run
+and ``run_scenario`` give the same numbers:
+
+1. the simulator reports mid-stance k (after any disturbance scheduled for it);
+2. the gait supervisor sets the reference from the mid-stance, the latest slope estimate and the
+   last strike angle;
+3. the DCLF controller computes the step command (phi_k-, push-off);
+4. the swing controller plans the swing and answers each control tick's joint state with a torque;
+5. the simulator applies the torque over the tick; at the heel strike the slope estimator updates.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import asdict, dataclass, field
+
+from walker_ros.core.dclf import DclfParams, StepCommand, dclf_step_command, lyapunov
+from walker_ros.core.energy import cost_of_transport, push_off_work
+from walker_ros.core.gait_supervisor import GaitReference, GaitSupervisor, SupervisorParams
+from walker_ros.core.hybrid_sim import (
+    FallEvent,
+    FootStrikeEvent,
+    MidStanceEvent,
+    WalkerSimulator,
+)
+from walker_ros.core.initial_state import mid_stance_swing_state
+from walker_ros.core.scenario import Scenario
+from walker_ros.core.sensors import SensorModel
+from walker_ros.core.slope_estimator import SlopeEstimator, SlopeEstimatorParams
+from walker_ros.core.step_map import step_length
+from walker_ros.core.swing_control import SwingControlParams, tick_torque
+from walker_ros.core.swing_planner import SwingPlan, plan_swing
+
+
+@dataclass(frozen=True)
+class LoopConfig:
+    control_rate_hz: float = 200.0
+    leg_length_m: float = 1.0
+    gravity_m_s2: float = 9.81
+    sensor_noise_std_rad: float = 0.0
+    seed: int = 0
+    foot_mass_ratio: float = 0.01
+    converge_tolerance: float = 0.005
+    dclf: DclfParams = field(default_factory=DclfParams)
+    swing: SwingControlParams = field(default_factory=SwingControlParams)
+    supervisor: SupervisorParams = field(default_factory=SupervisorParams)
+    estimator: SlopeEstimatorParams = field(default_factory=SlopeEstimatorParams)
+
+    @property
+    def tick(self) -> float:
+        """Control period in dimensionless time: (1 / rate) sqrt(g / l)."""
+        return math.sqrt(self.gravity_m_s2 / self.leg_length_m) / self.control_rate_hz
+
+
+@dataclass
+class StepRecord:
+    """One row of steps.csv: mid-stance k and the step that follows it."""
+
+    step: int
+    time: float
+    slope_true: float
+    slope_est: float
+    theta_dot_mid: float
+    theta_dot_ref: float
+    v_k: float
+    v_next_predicted: float = math.nan
+    phi_command: float = math.nan
+    phi_strike: float = math.nan
+    push_off: float = 0.0
+    hip_work: float = 0.0
+    push_off_work: float = 0.0
+    step_length: float = math.nan
+    min_foot_clearance: float = math.nan
+    strike_time: float = math.nan
+    saturated: bool = False
+    mode: str = ""
+    regime: str = ""
+    impulse: float = 0.0
+    fell: bool = False
+    fall_reason: str = ""
+
+
+CSV_COLUMNS = list(StepRecord.__dataclass_fields__)
+
+
+@dataclass
+class RunResult:
+    scenario: Scenario
+    rows: list[StepRecord]
+    fell: bool
+    fall_reason: str
+    summary: dict
+
+
+class SwingController:
+    """The swing controller node's core: one plan per step command, one torque per tick."""
+
+    def __init__(self, params: SwingControlParams) -> None:
+        self.params = params
+        self.plan: SwingPlan | None = None
+        self.t_mid = 0.0
+        self.active = False
+
+    def on_step_command(self, cmd: StepCommand, mid: MidStanceEvent, measured_phi: float,
+                        measured_phi_dot: float) -> SwingPlan:
+        self.plan = plan_swing(
+            cmd.step, measured_phi, measured_phi_dot, cmd.phi_strike, cmd.theta_dot_mid,
+            cmd.slope_est_rad,
+        )
+        self.t_mid = mid.time
+        self.active = True
+        return self.plan
+
+    def on_strike(self) -> None:
+        self.active = False
+
+    def torque(self, t: float, dt: float, measured) -> float:
+        if not self.active or self.plan is None:
+            return 0.0
+        return tick_torque(self.plan, t - self.t_mid, dt, measured, self.plan.slope_rad, self.params)
+
+
+def initial_simulator(scn: Scenario, cfg: LoopConfig) -> WalkerSimulator:
+    slope0 = scn.terrain.slope_at_step(0)
+    theta_dot_0, phi_0, phi_dot_0 = mid_stance_swing_state(
+        slope0, scn.theta_dot_mid_0, cfg.supervisor.flat_slope_threshold_rad
+    )
+    return WalkerSimulator.at_mid_stance(theta_dot_0, phi_0, phi_dot_0, scn.terrain)
+
+
+def supervisor_params_for(scn: Scenario, cfg: LoopConfig) -> SupervisorParams:
+    from dataclasses import replace
+
+    tdr = scn.theta_dot_ref if scn.theta_dot_ref is not None else math.nan
+    return replace(cfg.supervisor, reference_mode=scn.reference, theta_dot_ref_fixed=tdr)
+
+
+def run_scenario(
+    scn: Scenario,
+    cfg: LoopConfig | None = None,
+    progress: Callable[[int, int], None] | None = None,
+) -> RunResult:
+    """Walk ``scn`` in process; one ``StepRecord`` per mid-stance (0 .. steps)."""
+    from dataclasses import replace
+
+    cfg = cfg or LoopConfig()
+    dclf_params = replace(cfg.dclf, lambda_=scn.lambda_)
+    sim = initial_simulator(scn, cfg)
+    for d in scn.disturbances:
+        sim.schedule_impulse_at_step(d.step, d.impulse)
+    sensors = SensorModel(cfg.sensor_noise_std_rad, cfg.seed)
+    est_params = replace(cfg.estimator, initial_slope_rad=scn.terrain.slope_at_step(0))
+    if cfg.sensor_noise_std_rad > 0:
+        est_params = replace(est_params, measurement_variance=2.5 * cfg.sensor_noise_std_rad**2)
+    estimator = SlopeEstimator(est_params)
+    supervisor = GaitSupervisor(supervisor_params_for(scn, cfg))
+    swing = SwingController(cfg.swing)
+    passive = scn.control == "passive"
+    dt = cfg.tick
+
+    rows: list[StepRecord] = []
+    last_phi: float | None = None
+    fell, fall_reason = False, ""
+    tick = 0
+    tau = 0.0
+    events = sim.start()
+    while True:
+        for ev in events:
+            if isinstance(ev, MidStanceEvent):
+                if rows:
+                    rows[-1].hip_work = sim.last_step_hip_work
+                meas = sensors.joint_state(ev.state)
+                ref: GaitReference = supervisor.update(
+                    ev.step, meas.theta_dot, estimator.estimate.slope_rad, last_phi
+                )
+                row = StepRecord(
+                    step=ev.step,
+                    time=ev.time,
+                    slope_true=ev.slope_rad,
+                    slope_est=estimator.estimate.slope_rad,
+                    theta_dot_mid=ev.state.theta_dot,
+                    theta_dot_ref=ref.theta_dot_ref,
+                    v_k=lyapunov(ev.state.theta_dot, ref.theta_dot_ref),
+                    mode=ref.mode.value,
+                    regime=ref.regime,
+                    impulse=ev.impulse_applied,
+                )
+                rows.append(row)
+                if progress is not None:
+                    progress(ev.step, scn.steps)
+                if ev.step >= scn.steps:
+                    break
+                if not passive:
+                    cmd = dclf_step_command(
+                        ev.step, meas.theta_dot, ref.theta_dot_ref, estimator.estimate.slope_rad,
+                        ref.phi_ref, dclf_params,
+                    )
+                    row.phi_command = cmd.phi_strike
+                    row.v_next_predicted = cmd.v_next_predicted
+                    row.saturated = cmd.saturated
+                    sim.push_off = cmd.push_off
+                    swing.on_step_command(cmd, ev, meas.phi, meas.phi_dot)
+            elif isinstance(ev, FootStrikeEvent):
+                swing.on_strike()
+                phi_meas, beta_meas = sensors.strike(ev.before, ev.slope_rad)
+                estimator.update(ev.step, phi_meas, beta_meas)
+                last_phi = phi_meas
+                row = rows[-1]
+                row.phi_strike = ev.before.phi
+                row.push_off = ev.push_off
+                row.push_off_work = push_off_work(ev.push_off)
+                row.step_length = step_length(ev.before.phi)
+                row.min_foot_clearance = ev.min_foot_clearance
+                row.strike_time = ev.time
+            elif isinstance(ev, FallEvent):
+                fell, fall_reason = True, ev.reason.value
+                if rows:
+                    rows[-1].fell = True
+                    rows[-1].fall_reason = ev.reason.value
+        if fell or (rows and rows[-1].step >= scn.steps):
+            break
+        t_tick = tick * dt
+        if sim.time >= t_tick:  # a new tick starts: measure, then ask the swing controller
+            meas_state = sensors.joint_state(sim.state)
+            tau = 0.0 if passive else swing.torque(t_tick, dt, meas_state)
+            tick += 1
+        events = sim.advance_to(tick * dt, tau)
+
+    return RunResult(scn, rows, fell, fall_reason, summarize(scn, rows, fell, fall_reason, cfg))
+
+
+def steps_to_converge_measured(rows: list[StepRecord], tol: float) -> int | None:
+    """First step after which |theta'_k - ref| stays below ``tol`` (None if never)."""
+    last_bad = None
+    for r in rows:
+        if abs(r.theta_dot_mid - r.theta_dot_ref) >= tol:
+            last_bad = r.step
+    if last_bad is None:
+        return 0
+    if last_bad == rows[-1].step:
+        return None
+    return last_bad + 1
+
+
+def summarize(
+    scn: Scenario, rows: list[StepRecord], fell: bool, fall_reason: str, cfg: LoopConfig
+) -> dict:
+    done = [r for r in rows if not math.isnan(r.step_length)]
+    distance = sum(r.step_length for r in done)
+    w_push = sum(r.push_off_work for r in done)
+    w_hip = sum(r.hip_work for r in done)
+    first_dist = min((d.step for d in scn.disturbances), default=0)
+    after = [r for r in rows if r.step >= first_dist]
+    conv = steps_to_converge_measured(after, cfg.converge_tolerance) if after else None
+    return {
+        "scenario": scn.name,
+        "control": scn.control,
+        "lambda": scn.lambda_,
+        "steps_walked": len(done),
+        "fell": fell,
+        "fall_reason": fall_reason,
+        "steps_to_converge": conv,
+        "converge_tolerance": cfg.converge_tolerance,
+        "converged_from_step": first_dist,
+        "distance": distance,
+        "push_off_work": w_push,
+        "hip_work": w_hip,
+        "foot_mass_ratio": cfg.foot_mass_ratio,
+        "cost_of_transport": cost_of_transport(w_push, w_hip, distance, cfg.foot_mass_ratio),
+        "saturated_steps": sum(1 for r in done if r.saturated),
+        "control_rate_hz": cfg.control_rate_hz,
+    }
+
+
+def record_dict(r: StepRecord) -> dict:
+    return asdict(r)

@@ -1,0 +1,134 @@
+"""Gait-transition supervisor (paper sec. 3.5): disturbance rejection versus gait transition.
+
+At each mid-stance it looks at the slope estimate and the velocity error:
+
+- a slope change (the estimate moved by more than ``slope_change_threshold_rad`` from the slope the
+  reference was made for) is a *transition*: the reference becomes the gait of the new slope;
+- a large velocity error on an unchanged slope is a *disturbance*: the reference is held and the
+  DCLF law rejects it;
+- otherwise the walker is *tracking*.
+
+The reference mid-stance velocity on downhill ground comes from ``reference_mode``:
+``eq21`` theta'_ideal = -(0.144 |phi_k-| + 0.0017) (a fit to passive gaits, using the last strike
+angle); ``exact`` the mid-stance velocity of the passive long-period gait at the estimated slope
+(falling back to eq. 21 where none exists); ``fixed`` the value chosen at the start. Flat and uphill
+ground (estimate <= ``flat_slope_threshold_rad``) use the human-like nominal gait with push-off.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from enum import Enum
+
+from walker_ros.core.nominal_gait import nominal_gait
+from walker_ros.core.poincare import NoGait, passive_gait
+
+REFERENCE_MODES = ("eq21", "exact", "fixed")
+
+
+class GaitMode(Enum):
+    TRACKING = "tracking"
+    REJECTING = "rejecting_disturbance"
+    TRANSITION = "gait_transition"
+
+
+@dataclass(frozen=True)
+class SupervisorParams:
+    reference_mode: str = "exact"
+    theta_dot_ref_fixed: float = math.nan  # used by "fixed"; nan: the passive gait of the start
+    slope_change_threshold_rad: float = 0.002
+    disturbance_threshold: float = 0.005  # |theta' - ref| above which an error is a disturbance
+    flat_slope_threshold_rad: float = 0.0005
+
+    def __post_init__(self) -> None:
+        if self.reference_mode not in REFERENCE_MODES:
+            raise ValueError(f"reference_mode must be one of {REFERENCE_MODES}")
+        if not self.slope_change_threshold_rad > 0 or not self.disturbance_threshold > 0:
+            raise ValueError("thresholds must be > 0")
+
+
+@dataclass(frozen=True)
+class GaitReference:
+    step: int
+    mode: GaitMode
+    theta_dot_ref: float
+    phi_ref: float  # the reference gait's step angle (branch choice / push-off step angle)
+    slope_ref_rad: float  # slope the reference was made for
+    regime: str  # "step_length" (downhill, passive-like) or "push_off" (flat/uphill, nominal)
+    reason: str
+
+
+def eq21_reference(phi_strike: float) -> float:
+    """theta'_ideal = -(0.144 |phi_k-| + 0.0017) (eq. 21)."""
+    return -(0.144 * abs(phi_strike) + 0.0017)
+
+
+class GaitSupervisor:
+    def __init__(self, params: SupervisorParams) -> None:
+        self.params = params
+        self.current: GaitReference | None = None
+
+    def _downhill_reference(self, slope: float, last_phi: float | None) -> tuple[float, float, str]:
+        mode = self.params.reference_mode
+        try:
+            gait = passive_gait(round(slope, 12))
+        except NoGait:
+            gait = None
+        phi_passive = gait.phi_strike if gait is not None else (last_phi or -0.4)
+        if mode in ("exact", "fixed") and gait is not None:
+            return gait.theta_dot_mid, gait.phi_strike, "passive fixed point"
+        phi = last_phi if last_phi is not None else phi_passive
+        if mode == "exact":
+            return eq21_reference(phi), phi, "eq. 21 (no passive gait at this slope)"
+        return eq21_reference(phi), phi, "eq. 21"
+
+    def _fresh(
+        self, step: int, slope: float, last_phi: float | None, mode: GaitMode, why: str
+    ) -> GaitReference:
+        p = self.params
+        if slope <= p.flat_slope_threshold_rad:
+            nom = nominal_gait(round(slope, 12))
+            return GaitReference(
+                step, mode, nom.theta_dot_ideal, nom.phi_ideal, slope, "push_off",
+                f"{why}; nominal gait with push-off",
+            )
+        if p.reference_mode == "fixed" and self.current is not None:
+            ref = self.current
+            return GaitReference(
+                step, mode, ref.theta_dot_ref, ref.phi_ref, slope, "step_length", f"{why}; fixed"
+            )
+        td, phi, src = self._downhill_reference(slope, last_phi)
+        if p.reference_mode == "fixed" and not math.isnan(p.theta_dot_ref_fixed):
+            td, src = p.theta_dot_ref_fixed, "fixed theta_dot_ref"
+        return GaitReference(step, mode, td, phi, slope, "step_length", f"{why}; {src}")
+
+    def update(
+        self, step: int, theta_dot_mid: float, slope_est_rad: float, last_phi_strike: float | None
+    ) -> GaitReference:
+        p = self.params
+        cur = self.current
+        if cur is None:
+            ref = self._fresh(step, slope_est_rad, last_phi_strike, GaitMode.TRACKING, "start")
+        elif abs(slope_est_rad - cur.slope_ref_rad) > p.slope_change_threshold_rad:
+            why = f"slope change {cur.slope_ref_rad:.4f} -> {slope_est_rad:.4f} rad"
+            ref = self._fresh(step, slope_est_rad, last_phi_strike, GaitMode.TRANSITION, why)
+        elif abs(theta_dot_mid - cur.theta_dot_ref) > p.disturbance_threshold:
+            ref = GaitReference(
+                step, GaitMode.REJECTING, cur.theta_dot_ref, cur.phi_ref, cur.slope_ref_rad,
+                cur.regime, f"velocity error {theta_dot_mid - cur.theta_dot_ref:+.4f}: holding reference",
+            )
+        elif p.reference_mode == "eq21" and cur.regime == "step_length":
+            # Keep following eq. 21 as the step angle settles (no disturbance, same slope).
+            phi = last_phi_strike if last_phi_strike is not None else cur.phi_ref
+            ref = GaitReference(
+                step, GaitMode.TRACKING, eq21_reference(phi), phi, cur.slope_ref_rad,
+                cur.regime, "tracking; eq. 21",
+            )
+        else:
+            ref = GaitReference(
+                step, GaitMode.TRACKING, cur.theta_dot_ref, cur.phi_ref, cur.slope_ref_rad,
+                cur.regime, "tracking",
+            )
+        self.current = ref
+        return ref

@@ -1,0 +1,69 @@
+"""Slope estimation from what a robot measures: the hip angle and the stance leg's angle to gravity.
+
+At a heel strike both feet are on the ground and the slope normal bisects the legs, so with the
+inter-leg angle phi- (hip encoder) and the stance leg's angle to gravity beta = theta- - slope
+(an IMU on the leg), the slope is slope = phi-/2 - beta. Each strike gives one such measurement;
+a scalar Kalman filter with a random-walk slope fuses them, and an innovation gate detects slope
+changes: a measurement outside ``gate_sigma`` standard deviations restarts the filter from it.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class SlopeEstimatorParams:
+    initial_slope_rad: float = 0.0
+    initial_variance: float = 1e-2  # rad^2
+    process_variance: float = 1e-8  # rad^2 per step (random walk)
+    measurement_variance: float = 1e-10  # rad^2; set from the sensor noise
+    gate_sigma: float = 4.0
+
+    def __post_init__(self) -> None:
+        for name in ("initial_variance", "process_variance", "measurement_variance"):
+            if not getattr(self, name) > 0.0:
+                raise ValueError(f"{name} must be > 0")
+        if not self.gate_sigma > 0.0:
+            raise ValueError("gate_sigma must be > 0")
+
+
+@dataclass(frozen=True)
+class SlopeEstimate:
+    step: int  # strike (end of step) that produced it; -1 for the prior
+    slope_rad: float
+    variance: float
+    measurement_rad: float
+    change_detected: bool
+
+
+def geometric_slope(phi_before_strike: float, stance_angle_to_gravity: float) -> float:
+    """slope = phi-/2 - beta at a heel strike (beta: stance leg angle to gravity)."""
+    return 0.5 * phi_before_strike - stance_angle_to_gravity
+
+
+class SlopeEstimator:
+    """Kalman filter with change detection over per-strike geometric measurements."""
+
+    def __init__(self, params: SlopeEstimatorParams) -> None:
+        self.params = params
+        self.estimate = SlopeEstimate(
+            -1, params.initial_slope_rad, params.initial_variance, math.nan, False
+        )
+
+    def update(
+        self, step: int, phi_before_strike: float, stance_angle_to_gravity: float
+    ) -> SlopeEstimate:
+        p = self.params
+        z = geometric_slope(phi_before_strike, stance_angle_to_gravity)
+        x, var = self.estimate.slope_rad, self.estimate.variance + p.process_variance
+        r = p.measurement_variance
+        innovation = z - x
+        s = var + r
+        if innovation * innovation > p.gate_sigma * p.gate_sigma * s:
+            self.estimate = SlopeEstimate(step, z, r, z, True)
+        else:
+            k = var / s
+            self.estimate = SlopeEstimate(step, x + k * innovation, (1.0 - k) * var, z, False)
+        return self.estimate
