@@ -106,29 +106,39 @@ class GaitSupervisor:
     def update(
         self, step: int, theta_dot_mid: float, slope_est_rad: float, last_phi_strike: float | None
     ) -> GaitReference:
+        """Reference for step ``step``. Modes persist: a transition or a disturbance lasts until the
+        velocity error is back under ``disturbance_threshold``."""
         p = self.params
         cur = self.current
         if cur is None:
             ref = self._fresh(step, slope_est_rad, last_phi_strike, GaitMode.TRACKING, "start")
+            if abs(theta_dot_mid - ref.theta_dot_ref) > p.disturbance_threshold:
+                ref = _with(ref, GaitMode.REJECTING, "start: initial velocity error")
         elif abs(slope_est_rad - cur.slope_ref_rad) > p.slope_change_threshold_rad:
             why = f"slope change {cur.slope_ref_rad:.4f} -> {slope_est_rad:.4f} rad"
             ref = self._fresh(step, slope_est_rad, last_phi_strike, GaitMode.TRANSITION, why)
-        elif abs(theta_dot_mid - cur.theta_dot_ref) > p.disturbance_threshold:
-            ref = GaitReference(
-                step, GaitMode.REJECTING, cur.theta_dot_ref, cur.phi_ref, cur.slope_ref_rad,
-                cur.regime, f"velocity error {theta_dot_mid - cur.theta_dot_ref:+.4f}: holding reference",
-            )
-        elif p.reference_mode == "eq21" and cur.regime == "step_length":
-            # Keep following eq. 21 as the step angle settles (no disturbance, same slope).
-            phi = last_phi_strike if last_phi_strike is not None else cur.phi_ref
-            ref = GaitReference(
-                step, GaitMode.TRACKING, eq21_reference(phi), phi, cur.slope_ref_rad,
-                cur.regime, "tracking; eq. 21",
-            )
         else:
-            ref = GaitReference(
-                step, GaitMode.TRACKING, cur.theta_dot_ref, cur.phi_ref, cur.slope_ref_rad,
-                cur.regime, "tracking",
-            )
+            error = theta_dot_mid - cur.theta_dot_ref
+            settled = abs(error) <= p.disturbance_threshold
+            if settled:
+                mode, why = GaitMode.TRACKING, "tracking"
+            elif cur.mode is GaitMode.TRACKING:
+                mode, why = GaitMode.REJECTING, f"disturbance: velocity error {error:+.4f}"
+            else:
+                mode, why = cur.mode, f"{cur.mode.value}: velocity error {error:+.4f}"
+            td, phi = cur.theta_dot_ref, cur.phi_ref
+            follow = p.reference_mode == "eq21" and cur.regime == "step_length"
+            if follow and mode is not GaitMode.REJECTING and last_phi_strike is not None:
+                # Keep following eq. 21 as the step angle settles (no disturbance, same slope).
+                td, phi, why = eq21_reference(last_phi_strike), last_phi_strike, why + "; eq. 21"
+            else:
+                why += "; reference held"
+            ref = GaitReference(step, mode, td, phi, cur.slope_ref_rad, cur.regime, why)
         self.current = ref
         return ref
+
+
+def _with(ref: GaitReference, mode: GaitMode, reason: str) -> GaitReference:
+    return GaitReference(
+        ref.step, mode, ref.theta_dot_ref, ref.phi_ref, ref.slope_ref_rad, ref.regime, reason
+    )

@@ -36,13 +36,15 @@ def mid_stance_swing_state(
     """(theta'_0, phi_0, phi'_0) for a run that starts at mid-stance on ``slope_rad``.
 
     Downhill: the passive long-period gait's mid-stance state; flat and uphill (or no passive gait):
-    the nominal gait's. ``theta_dot_mid`` overrides the stance velocity (a pushed or pulled start).
+    the nominal gait's. ``theta_dot_mid`` overrides the stance velocity (a pushed or pulled start);
+    the swing leg's rate is then scaled by the same factor, so that it keeps ahead of the faster or
+    slower stance leg as in the gait it comes from (time scaling of the swing motion).
     """
     if slope_rad > flat_slope_threshold_rad:
         try:
             g = passive_gait(round(slope_rad, 12))
             td = g.theta_dot_mid if theta_dot_mid is None else theta_dot_mid
-            return td, g.phi_mid, g.phi_dot_mid
+            return td, g.phi_mid, g.phi_dot_mid * td / g.theta_dot_mid
         except NoGait:
             pass
     nom = nominal_gait(round(slope_rad, 12))
@@ -50,4 +52,4 @@ def mid_stance_swing_state(
         nom.theta_dot_ideal, nom.phi_ideal, nom.push_off, slope_rad
     )
     td = nom.theta_dot_ideal if theta_dot_mid is None else theta_dot_mid
-    return td, phi, phi_dot
+    return td, phi, phi_dot * td / nom.theta_dot_ideal

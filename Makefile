@@ -1,0 +1,56 @@
+# walker_ros: `make demo` runs the main job, `make test` runs all tests (both set up when needed).
+SHELL := /bin/bash
+.SHELLFLAGS := -eu -o pipefail -c
+PYTHON ?= python3
+VENV := .venv
+VPY := $(VENV)/bin/python
+STAMP_VENV := $(VENV)/.stamp-requirements
+STAMP_BUILD := install/.stamp-build
+ENV := source scripts/env.sh &&
+MSG_SOURCES := $(shell find msg_defs -type f 2>/dev/null) cmake/fix_wheel_include_dirs.cmake
+PKG_SOURCES := setup.py setup.cfg package.xml resource/walker_ros $(wildcard config/*.yaml config/*.xml config/scenarios/*.yaml)
+
+.PHONY: setup demo test lint typecheck unit bench clean help
+
+help:
+	@echo "make setup  - create .venv, install pinned ROS 2 Kilted wheels and tools, build walker_msgs and walker_ros"
+	@echo "make demo   - the main job (set-up included)"
+	@echo "make test   - lint, type check and all tests (set-up included)"
+	@echo "make bench  - benchmarks"
+
+setup: $(STAMP_BUILD)
+
+$(STAMP_VENV): requirements.txt
+	@test -x $(VPY) || $(PYTHON) -m venv $(VENV)
+	$(VPY) -m pip install --quiet --disable-pip-version-check --upgrade pip
+	$(VPY) -m pip install --quiet --disable-pip-version-check -r requirements.txt
+	@touch $@
+
+$(STAMP_BUILD): $(STAMP_VENV) $(MSG_SOURCES) $(PKG_SOURCES)
+	$(ENV) colcon --log-base build/log build --merge-install --symlink-install \
+	  --base-paths . msg_defs --build-base build --install-base install \
+	  --event-handlers console_cohesion- status- summary+ \
+	  --cmake-args -DCMAKE_PROJECT_INCLUDE=$(CURDIR)/cmake/fix_wheel_include_dirs.cmake \
+	    -DPython3_EXECUTABLE=$(CURDIR)/$(VPY) -DBUILD_TESTING=OFF
+	@touch $@
+
+demo: setup
+	$(ENV) scripts/demo.sh
+
+lint: setup
+	$(ENV) ruff check walker_ros test scripts
+	$(ENV) ruff format --check walker_ros test scripts
+
+typecheck: setup
+	$(ENV) mypy walker_ros/core
+
+unit: setup
+	$(ENV) python -m pytest -q test
+
+test: lint typecheck unit
+
+bench: setup
+	$(ENV) python scripts/bench.py
+
+clean:
+	rm -rf build install log

@@ -1,0 +1,11 @@
+# Paper sec. 4, scenario 3: uneven ground, uphill -0.03 -> flat 0 -> downhill 0.03 rad, with
+# push-off on flat and uphill ground (nominal human-like gait); lambda = 0.5.
+name: paper_3_uneven
+steps: 30
+lambda: 0.5
+slope_profile:
+  - {from_step: 0, slope: -0.03}
+  - {from_step: 10, slope: 0.0}
+  - {from_step: 20, slope: 0.03}
+reference: eq21
+control: dclf

@@ -1,0 +1,11 @@
+# Heel strike that ends step `step`. The measured fields are what a robot has: the hip angle
+# and the stance leg's angle to gravity, just before the strike (with the sim's sensor noise).
+std_msgs/Header header
+uint32 step
+float64 time                         # sim time, dimensionless
+float64 phi_before                   # measured inter-leg angle just before the strike (rad, < 0)
+float64 stance_angle_to_gravity      # measured stance leg angle to gravity before it (rad)
+float64 theta_dot_before             # stance velocity before and after (dimensionless)
+float64 theta_dot_after
+float64 push_off                     # push-off impulse applied (M sqrt(g l))
+float64 min_foot_clearance           # leg lengths (see walker_ros.core.hybrid_sim)

@@ -1,0 +1,10 @@
+# The stance leg is normal to the slope (theta = 0): the walker's step-to-step section.
+# Published by sim_node after any disturbance scheduled for this step was applied.
+std_msgs/Header header        # stamp: sim time of the event (physical seconds)
+uint32 step                   # k, 0 for the first mid-stance
+uint64 tick                   # control tick during which the event happened
+float64 time                  # sim time, dimensionless (units of sqrt(l/g)), full precision
+float64 theta_dot             # stance velocity theta'_k (dimensionless, < 0 walking forward)
+float64 phi                   # inter-leg angle at mid-stance (rad)
+float64 phi_dot               # inter-leg angular velocity (dimensionless)
+float64 impulse_applied       # hip impulse applied at this mid-stance (M sqrt(g l)), 0 if none

@@ -1,0 +1,28 @@
+# Source this file (bash, also under `set -u`): `source scripts/env.sh`.
+# Afterwards every documented command works in this shell: the venv, the built interfaces
+# (walker_msgs) and walker_ros, localhost-only DDS, and a ROS_DOMAIN_ID you may override first.
+
+_walker_root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+_walker_venv="${_walker_root}/.venv"
+_walker_install="${_walker_root}/install"
+
+if [[ ! -x "${_walker_venv}/bin/python" ]]; then
+  echo "walker_ros: no .venv yet; run 'make setup' in ${_walker_root} first" >&2
+  return 1 2>/dev/null || exit 1
+fi
+
+export VIRTUAL_ENV="${_walker_venv}"
+export PATH="${_walker_venv}/bin:${_walker_install}/bin:${PATH:-}"
+_walker_py="$("${_walker_venv}/bin/python" -c 'import sys; print(f"python{sys.version_info[0]}.{sys.version_info[1]}")')"
+export AMENT_PREFIX_PATH="${_walker_install}:${_walker_venv}${AMENT_PREFIX_PATH:+:${AMENT_PREFIX_PATH}}"
+export CMAKE_PREFIX_PATH="${_walker_install}:${_walker_venv}${CMAKE_PREFIX_PATH:+:${CMAKE_PREFIX_PATH}}"
+export PYTHONPATH="${_walker_install}/lib/${_walker_py}/site-packages${PYTHONPATH:+:${PYTHONPATH}}"
+export LD_LIBRARY_PATH="${_walker_install}/lib:${_walker_venv}/lib${LD_LIBRARY_PATH:+:${LD_LIBRARY_PATH}}"
+
+# DDS stays on this machine: discovery limited to localhost and Fast DDS bound to 127.0.0.1.
+export RMW_IMPLEMENTATION="${RMW_IMPLEMENTATION:-rmw_fastrtps_cpp}"
+export ROS_AUTOMATIC_DISCOVERY_RANGE="${ROS_AUTOMATIC_DISCOVERY_RANGE:-LOCALHOST}"
+export FASTDDS_DEFAULT_PROFILES_FILE="${FASTDDS_DEFAULT_PROFILES_FILE:-${_walker_root}/config/fastdds_localhost.xml}"
+export ROS_DOMAIN_ID="${ROS_DOMAIN_ID:-42}"
+export WALKER_ROS_ROOT="${_walker_root}"
+unset _walker_root _walker_venv _walker_install _walker_py

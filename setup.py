@@ -1,0 +1,31 @@
+"""ament_python package walker_ros: executables land in lib/walker_ros/, where `ros2 run` looks."""
+
+from glob import glob
+
+from setuptools import find_packages, setup
+
+PACKAGE = "walker_ros"
+
+EXECUTABLES = {
+    "walker_gait": "walker_ros.cli.gait:main",
+    "walker_sim": "walker_ros.cli.sim:main",
+}
+
+setup(
+    name=PACKAGE,
+    version="0.1.0",
+    packages=find_packages(include=[PACKAGE, f"{PACKAGE}.*"]),
+    data_files=[
+        ("share/ament_index/resource_index/packages", [f"resource/{PACKAGE}"]),
+        (f"share/{PACKAGE}", ["package.xml"]),
+        (f"share/{PACKAGE}/config", glob("config/*.yaml") + glob("config/*.xml")),
+        (f"share/{PACKAGE}/config/scenarios", glob("config/scenarios/*.yaml")),
+    ],
+    install_requires=["setuptools"],
+    zip_safe=True,
+    maintainer="walker_ros developers",
+    maintainer_email="walker-ros@example.com",
+    description="Simplest-walker simulator and DCLF control stack for ROS 2",
+    license="Apache-2.0",
+    entry_points={"console_scripts": [f"{k} = {v}" for k, v in EXECUTABLES.items()]},
+)

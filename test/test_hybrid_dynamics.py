@@ -1,0 +1,92 @@
+"""Swing phase, events and impact map against independent computations."""
+
+import math
+
+import pytest
+from reference_dop853 import one_step_state
+
+from walker_ros.core.impact import heel_strike, hip_impulse
+from walker_ros.core.integrator import Event, integrate
+from walker_ros.core.model import WalkerState, stance_energy
+from walker_ros.core.poincare import passive_step, post_strike_state
+
+SLOPE = 0.009
+START = post_strike_state(0.20031090049483, -0.19983247291764)
+
+
+def test_rk4_swing_matches_dop853_over_a_step():
+    res = integrate(START, 3.5, SLOPE, 0.0)
+    ref = one_step_state(START, SLOPE, 3.5)
+    for a, b in zip(res.state, ref, strict=True):
+        assert abs(a - b) < 1e-10
+
+
+def test_energy_conserved_during_passive_swing():
+    e0 = stance_energy(START.theta, START.theta_dot, SLOPE)
+    energies = []
+
+    def observe(_t, s):
+        energies.append(stance_energy(s.theta, s.theta_dot, SLOPE))
+
+    integrate(START, 3.8, SLOPE, 0.0, observer=observe)
+    assert len(energies) > 900
+    assert max(abs(e - e0) for e in energies) < 1e-11
+
+
+def test_events_are_located_to_integration_precision():
+    step = passive_step(START, SLOPE)
+    assert abs(step.mid_stance.theta) < 1e-14
+    b = step.before_strike
+    assert abs(b.phi - 2 * b.theta) < 1e-14
+    assert b.theta < 0 and b.phi < 0
+
+
+def test_scuffing_crossing_near_mid_stance_is_not_a_strike():
+    crossings = []
+
+    def strike(s):
+        return s.phi - 2 * s.theta
+
+    def observe(t, s):
+        crossings.append((t, strike(s), s.theta))
+
+    integrate(START, 3.8, SLOPE, 0.0, observer=observe)
+    signs = [(t, th) for (t, g0, th), (_, g1, _) in zip(crossings, crossings[1:]) if g0 > 0 >= g1]
+    assert signs, "the passive gait has a downward (scuffing) crossing"
+    assert all(abs(th) < 0.1 for _, th in signs)  # it happens near mid-stance
+    step = passive_step(START, SLOPE)
+    assert step.before_strike.theta < -0.19  # the real strike is at the end of the step
+
+
+def test_impact_conserves_angular_momentum_about_new_stance_foot():
+    before = WalkerState(-0.21, -0.25, -0.42, 0.1)
+    for push in (0.0, 0.15):
+        after = heel_strike(before, push)
+        th, thd, ph, _ = before
+        hip_v = (-thd * math.cos(th), -thd * math.sin(th))  # d/dt (-sin th, cos th)
+        # Push-off: impulse P along the old stance leg (foot -> hip), applied to the hip mass.
+        leg = (-math.sin(th), math.cos(th))
+        hip_v = (hip_v[0] + push * leg[0], hip_v[1] + push * leg[1])
+        alpha = th - ph  # swing leg angle from the normal
+        r = (-math.sin(alpha), math.cos(alpha))  # new stance foot -> hip
+        l_before = r[0] * hip_v[1] - r[1] * hip_v[0]
+        l_after = after.theta_dot  # unit leg, hip velocity perpendicular to it
+        assert abs(l_before - l_after) < 1e-14
+    assert abs(after.theta - (-before.theta)) < 1e-15  # on the strike surface phi = 2 theta
+    assert after.phi == -before.phi
+
+
+def test_hip_impulse_changes_hip_velocity_by_tangential_component():
+    s = WalkerState(0.0, -0.06, -0.05, -0.34)
+    pushed = hip_impulse(s, 0.03, SLOPE)
+    assert pushed.theta_dot == pytest.approx(-0.06 - 0.03 * math.cos(SLOPE), abs=1e-15)
+    pulled = hip_impulse(s, -0.03, SLOPE)
+    assert pulled.theta_dot > s.theta_dot
+
+
+def test_event_refinement_picks_the_earliest_of_two_events():
+    s = WalkerState(0.01, -0.1, 0.0, 0.0)
+    events = (Event("late", lambda x: -x.theta - 0.005, +1), Event("early", lambda x: -x.theta, +1))
+    res = integrate(s, 1.0, 0.0, 0.0, events, max_substep=0.5)
+    assert res.event == "early"
+    assert abs(res.state.theta) < 1e-14

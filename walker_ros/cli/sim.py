@@ -1,0 +1,64 @@
+"""walker_sim: run a scenario file in process (no ROS) and write steps.csv and summary.json."""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import math
+import sys
+from pathlib import Path
+
+from walker_ros.core.closed_loop import CSV_COLUMNS, LoopConfig, RunResult, record_dict, run_scenario
+from walker_ros.core.scenario import ScenarioError, load_scenario
+
+
+def write_run(result: RunResult, out: Path) -> None:
+    out.mkdir(parents=True, exist_ok=True)
+    with (out / "steps.csv").open("w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=CSV_COLUMNS)
+        w.writeheader()
+        for r in result.rows:
+            d = record_dict(r)
+            w.writerow({k: (repr(v) if isinstance(v, float) else v) for k, v in d.items()})
+    summary = {k: (None if isinstance(v, float) and math.isnan(v) else v)
+               for k, v in result.summary.items()}
+    (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(prog="walker_sim", description=__doc__)
+    p.add_argument("--scenario", required=True, help="scenario YAML file (config/scenarios/)")
+    p.add_argument("--out", required=True, help="output directory")
+    p.add_argument("--lambda", dest="lambda_", type=float, help="override the DCLF rate lambda")
+    p.add_argument("--steps", type=int, help="override the number of steps")
+    p.add_argument("--passive", action="store_true", help="no control: the passive walker")
+    p.add_argument("--quiet", action="store_true", help="no progress output")
+    args = p.parse_args(argv)
+    try:
+        scn = load_scenario(args.scenario).with_overrides(args.lambda_, args.steps, args.passive)
+    except ScenarioError as exc:
+        print(f"walker_sim: {exc}", file=sys.stderr)
+        return 2
+
+    def progress(step: int, total: int) -> None:
+        if not args.quiet and sys.stderr.isatty():
+            print(f"\rwalker_sim: step {step}/{total}", end="", file=sys.stderr, flush=True)
+
+    result = run_scenario(scn, LoopConfig(), progress)
+    if not args.quiet and sys.stderr.isatty():
+        print(file=sys.stderr)
+    out = Path(args.out)
+    write_run(result, out)
+    s = result.summary
+    conv = s["steps_to_converge"]
+    print(f"walker_sim: {scn.name}: {s['steps_walked']} steps, "
+          f"{'FELL (' + s['fall_reason'] + ')' if s['fell'] else 'no fall'}, "
+          f"converged (|error| < {s['converge_tolerance']}) after "
+          f"{conv if conv is not None else 'never'} steps, CoT {s['cost_of_transport']:.5f}")
+    print(f"walker_sim: wrote {out / 'steps.csv'} and {out / 'summary.json'}")
+    return 1 if result.fell else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
