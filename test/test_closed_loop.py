@@ -1,5 +1,6 @@
 """The integrated closed loop (simulator + every controller core), not just the map."""
 
+import itertools
 import math
 from pathlib import Path
 
@@ -14,10 +15,18 @@ SCENARIOS = Path(__file__).resolve().parent.parent / "config" / "scenarios"
 
 
 def _run(slope, lam, impulse, steps=6, control="dclf"):
-    return run_scenario(parse_scenario({
-        "steps": steps, "lambda": lam, "slope": slope, "reference": "fixed", "control": control,
-        "disturbances": [{"step": 0, "impulse": impulse}],
-    }))
+    return run_scenario(
+        parse_scenario(
+            {
+                "steps": steps,
+                "lambda": lam,
+                "slope": slope,
+                "reference": "fixed",
+                "control": control,
+                "disturbances": [{"step": 0, "impulse": impulse}],
+            }
+        )
+    )
 
 
 @pytest.mark.parametrize("slope", [0.004, 0.009, 0.015])
@@ -27,7 +36,7 @@ def test_v_contracts_by_one_minus_lambda_in_the_integrated_loop(slope, lam, impu
     res = _run(slope, lam, impulse)
     assert not res.fell
     checked = 0
-    for a, b in zip(res.rows, res.rows[1:]):
+    for a, b in itertools.pairwise(res.rows):
         assert not a.saturated
         assert abs(a.phi_strike - a.phi_command) < 1e-10  # the strike lands where commanded
         assert abs(b.v_k / a.v_k - (1 - lam)) < 1e-6

@@ -1,5 +1,6 @@
 """Swing phase, events and impact map against independent computations."""
 
+import itertools
 import math
 
 import pytest
@@ -51,7 +52,7 @@ def test_scuffing_crossing_near_mid_stance_is_not_a_strike():
         crossings.append((t, strike(s), s.theta))
 
     integrate(START, 3.8, SLOPE, 0.0, observer=observe)
-    signs = [(t, th) for (t, g0, th), (_, g1, _) in zip(crossings, crossings[1:]) if g0 > 0 >= g1]
+    signs = [(t, th) for (t, g0, th), (_, g1, _) in itertools.pairwise(crossings) if g0 > 0 >= g1]
     assert signs, "the passive gait has a downward (scuffing) crossing"
     assert all(abs(th) < 0.1 for _, th in signs)  # it happens near mid-stance
     step = passive_step(START, SLOPE)

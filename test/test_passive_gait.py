@@ -8,10 +8,19 @@ from walker_ros.core.poincare import NoGait, find_fixed_point, gait_table
 
 # Garcia 1998 (model notes), slope 0.009, state just after heel strike.
 GARCIA = {
-    "long": {"theta": 0.20031090049483, "theta_dot": -0.19983247291764, "step_time": 3.8825,
-             "phi_dot": -0.01582299994903, "eig": -0.19120868949940 + 0.55633363687106j},
-    "short": {"theta": 0.19393736960624, "theta_dot": -0.20386692731962, "step_time": 3.096,
-              "eig_real": (4.00, 0.46)},
+    "long": {
+        "theta": 0.20031090049483,
+        "theta_dot": -0.19983247291764,
+        "step_time": 3.8825,
+        "phi_dot": -0.01582299994903,
+        "eig": -0.19120868949940 + 0.55633363687106j,
+    },
+    "short": {
+        "theta": 0.19393736960624,
+        "theta_dot": -0.20386692731962,
+        "step_time": 3.096,
+        "eig_real": (4.00, 0.46),
+    },
 }
 
 

@@ -16,8 +16,11 @@ def _fixed_point(args: argparse.Namespace) -> int:
     try:
         g = find_fixed_point(args.slope, args.gait)
     except NoGait as exc:
-        print(f"walker_gait: {exc}. Passive gaits exist on small downhill slopes "
-              "(0 < slope < about 0.019 for the long-period gait).", file=sys.stderr)
+        print(
+            f"walker_gait: {exc}. Passive gaits exist on small downhill slopes "
+            "(0 < slope < about 0.019 for the long-period gait).",
+            file=sys.stderr,
+        )
         return 2
     data = {
         "slope": g.slope_rad,
@@ -38,7 +41,15 @@ def _fixed_point(args: argparse.Namespace) -> int:
         print(json.dumps(data, indent=2))
     else:
         print(f"{g.gait}-period passive gait on slope {g.slope_rad} rad (just after heel strike)")
-        for k in ("theta", "theta_dot", "phi", "phi_dot", "step_time", "theta_dot_mid", "step_length"):
+        for k in (
+            "theta",
+            "theta_dot",
+            "phi",
+            "phi_dot",
+            "step_time",
+            "theta_dot_mid",
+            "step_length",
+        ):
             print(f"  {k:<14} {data[k]: .12f}")
         for e in g.eigenvalues:
             print(f"  eigenvalue     {e.real: .12f} {e.imag:+.12f}i  |{abs(e):.6f}|")
@@ -71,13 +82,17 @@ def _table(args: argparse.Namespace) -> int:
     rows = gait_table([float(s) for s in slopes], args.gait)
     print("slope,theta,theta_dot,step_time,theta_dot_mid,max_abs_eigenvalue,stable")
     for g in rows:
-        print(f"{g.slope_rad:.6f},{g.theta:.10f},{g.theta_dot:.10f},{g.step_time:.8f},"
-              f"{g.theta_dot_mid:.10f},{max(abs(e) for e in g.eigenvalues):.6f},{g.stable}")
+        print(
+            f"{g.slope_rad:.6f},{g.theta:.10f},{g.theta_dot:.10f},{g.step_time:.8f},"
+            f"{g.theta_dot_mid:.10f},{max(abs(e) for e in g.eigenvalues):.6f},{g.stable}"
+        )
     if rows and len(rows) < len(slopes):
         last = rows[-1]
         why = "is no longer stable" if not last.stable else "no longer exists"
-        print(f"# stopped: the {args.gait}-period gait {why} beyond slope {last.slope_rad:.6f}",
-              file=sys.stderr)
+        print(
+            f"# stopped: the {args.gait}-period gait {why} beyond slope {last.slope_rad:.6f}",
+            file=sys.stderr,
+        )
     return 0
 
 

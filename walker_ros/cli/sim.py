@@ -9,7 +9,13 @@ import math
 import sys
 from pathlib import Path
 
-from walker_ros.core.closed_loop import CSV_COLUMNS, LoopConfig, RunResult, record_dict, run_scenario
+from walker_ros.core.closed_loop import (
+    CSV_COLUMNS,
+    LoopConfig,
+    RunResult,
+    record_dict,
+    run_scenario,
+)
 from walker_ros.core.scenario import ScenarioError, load_scenario
 
 
@@ -21,8 +27,10 @@ def write_run(result: RunResult, out: Path) -> None:
         for r in result.rows:
             d = record_dict(r)
             w.writerow({k: (repr(v) if isinstance(v, float) else v) for k, v in d.items()})
-    summary = {k: (None if isinstance(v, float) and math.isnan(v) else v)
-               for k, v in result.summary.items()}
+    summary = {
+        k: (None if isinstance(v, float) and math.isnan(v) else v)
+        for k, v in result.summary.items()
+    }
     (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
 
 
@@ -52,10 +60,12 @@ def main(argv: list[str] | None = None) -> int:
     write_run(result, out)
     s = result.summary
     conv = s["steps_to_converge"]
-    print(f"walker_sim: {scn.name}: {s['steps_walked']} steps, "
-          f"{'FELL (' + s['fall_reason'] + ')' if s['fell'] else 'no fall'}, "
-          f"converged (|error| < {s['converge_tolerance']}) after "
-          f"{conv if conv is not None else 'never'} steps, CoT {s['cost_of_transport']:.5f}")
+    print(
+        f"walker_sim: {scn.name}: {s['steps_walked']} steps, "
+        f"{'FELL (' + s['fall_reason'] + ')' if s['fell'] else 'no fall'}, "
+        f"converged (|error| < {s['converge_tolerance']}) after "
+        f"{conv if conv is not None else 'never'} steps, CoT {s['cost_of_transport']:.5f}"
+    )
     print(f"walker_sim: wrote {out / 'steps.csv'} and {out / 'summary.json'}")
     return 1 if result.fell else 0
 

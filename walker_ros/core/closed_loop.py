@@ -104,10 +104,15 @@ class SwingController:
         self.t_mid = 0.0
         self.active = False
 
-    def on_step_command(self, cmd: StepCommand, mid: MidStanceEvent, measured_phi: float,
-                        measured_phi_dot: float) -> SwingPlan:
+    def on_step_command(
+        self, cmd: StepCommand, mid: MidStanceEvent, measured_phi: float, measured_phi_dot: float
+    ) -> SwingPlan:
         self.plan = plan_swing(
-            cmd.step, measured_phi, measured_phi_dot, cmd.phi_strike, cmd.theta_dot_mid,
+            cmd.step,
+            measured_phi,
+            measured_phi_dot,
+            cmd.phi_strike,
+            cmd.theta_dot_mid,
             cmd.slope_est_rad,
         )
         self.t_mid = mid.time
@@ -120,7 +125,9 @@ class SwingController:
     def torque(self, t: float, dt: float, measured) -> float:
         if not self.active or self.plan is None:
             return 0.0
-        return tick_torque(self.plan, t - self.t_mid, dt, measured, self.plan.slope_rad, self.params)
+        return tick_torque(
+            self.plan, t - self.t_mid, dt, measured, self.plan.slope_rad, self.params
+        )
 
 
 def initial_simulator(scn: Scenario, cfg: LoopConfig) -> WalkerSimulator:
@@ -195,8 +202,12 @@ def run_scenario(
                     break
                 if not passive:
                     cmd = dclf_step_command(
-                        ev.step, meas.theta_dot, ref.theta_dot_ref, estimator.estimate.slope_rad,
-                        ref.phi_ref, dclf_params,
+                        ev.step,
+                        meas.theta_dot,
+                        ref.theta_dot_ref,
+                        estimator.estimate.slope_rad,
+                        ref.phi_ref,
+                        dclf_params,
                     )
                     row.phi_command = cmd.phi_strike
                     row.v_next_predicted = cmd.v_next_predicted

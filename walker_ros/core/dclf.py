@@ -177,7 +177,9 @@ def dclf_step_command(
         theta_dot_target=target,
         theta_dot_predicted=predicted,
         v_k=lyapunov(theta_dot_mid, theta_dot_ref),
-        v_next_predicted=lyapunov(predicted, theta_dot_ref) if not math.isnan(predicted) else math.inf,
+        v_next_predicted=lyapunov(predicted, theta_dot_ref)
+        if not math.isnan(predicted)
+        else math.inf,
         slope_est_rad=slope_est_rad,
         saturated=saturated,
         regime=regime,

@@ -15,7 +15,7 @@ def push_off_work(push_off: float) -> float:
 
 
 def hip_work_tick(tau: float, phi_start: float, phi_end: float) -> float:
-    """|Work| of a torque held over a tick: the hip power is -tau phi', so W = -tau (phi1 - phi0)."""
+    """|Work| of a torque held over a tick: hip power is -tau phi', so W = -tau (phi1 - phi0)."""
     return abs(tau * (phi_end - phi_start))
 
 

@@ -90,7 +90,12 @@ class GaitSupervisor:
         if slope <= p.flat_slope_threshold_rad:
             nom = nominal_gait(round(slope, 12))
             return GaitReference(
-                step, mode, nom.theta_dot_ideal, nom.phi_ideal, slope, "push_off",
+                step,
+                mode,
+                nom.theta_dot_ideal,
+                nom.phi_ideal,
+                slope,
+                "push_off",
                 f"{why}; nominal gait with push-off",
             )
         if p.reference_mode == "fixed" and self.current is not None:

@@ -29,8 +29,8 @@ def hip_impulse(state: WalkerState, impulse: float, slope_rad: float) -> WalkerS
 
     The stance leg is rigid, so only the component tangent to the hip's circle about the stance foot
     changes the motion: the hip speed changes by ``impulse * cos(theta - slope)``, i.e.
-    theta' -= impulse cos(theta - slope). The massless swing leg keeps its foot velocity, which gives
-    phi' -= impulse cos(theta - slope) (1 - cos(phi)), the same structure as eq. 8.
+    theta' -= impulse cos(theta - slope). The massless swing leg keeps its foot velocity, which
+    gives phi' -= impulse cos(theta - slope) (1 - cos(phi)), the same structure as eq. 8.
     """
     theta, theta_dot, phi, phi_dot = state
     d_theta_dot = -impulse * math.cos(theta - slope_rad)

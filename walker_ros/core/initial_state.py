@@ -21,9 +21,7 @@ def swing_state_at_mid_stance(
     """(phi, phi') at mid-stance of the periodic gait with that mid-stance velocity, step angle and
     push-off: start just after its strike and let the swing leg move passively to mid-stance."""
     tdp = theta_dot_after_strike(theta_dot_mid, phi_strike, push_off, slope_rad)
-    start = WalkerState(
-        -0.5 * phi_strike, tdp, -phi_strike, (1.0 - math.cos(phi_strike)) * tdp
-    )
+    start = WalkerState(-0.5 * phi_strike, tdp, -phi_strike, (1.0 - math.cos(phi_strike)) * tdp)
     res = integrate(start, 50.0, slope_rad, 0.0, (Event("mid", _mid, +1),))
     if res.event != "mid":
         raise ValueError("that gait does not reach mid-stance")

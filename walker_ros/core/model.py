@@ -43,7 +43,7 @@ def phi_ddot_passive_terms(theta: float, theta_dot: float, phi: float, slope_rad
 
 
 def stance_energy(theta: float, theta_dot: float, slope_rad: float) -> float:
-    """Energy of the stance pendulum per M g l: theta'^2/2 + cos(theta - slope), conserved in swing."""
+    """Stance pendulum energy per M g l: theta'^2/2 + cos(theta - slope), conserved in swing."""
     return 0.5 * theta_dot * theta_dot + math.cos(theta - slope_rad)
 
 
@@ -60,7 +60,7 @@ def admissibility_margin(theta: float, theta_dot: float, slope_rad: float) -> tu
 
     Returns ``(backward_margin, flight_margin)``; both are positive inside the region.
     ``backward_margin = -theta_dot`` (the walker falls back when it reaches zero) and
-    ``flight_margin = cos(theta - slope) - theta_dot^2`` (the stance foot leaves the ground below zero).
+    ``flight_margin = cos(theta - slope) - theta_dot^2`` (below zero the stance foot lifts off).
     """
     return -theta_dot, math.cos(theta - slope_rad) - theta_dot * theta_dot
 

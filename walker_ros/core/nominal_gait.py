@@ -2,8 +2,8 @@
 
 Speed v = 1.30 m/s for l = 1 m and g = 10 m/s^2 gives V = v / sqrt(g l) = 0.411; the step length
 follows SL = 1.25 V^0.6 = 0.733 and the period T = SL / V = 1.783 (dimensionless). The step angle
-is phi_ideal = -2 asin(SL / 2). On each slope theta'_ideal is the mid-stance velocity of the periodic
-gait with that step angle whose step takes T, and the push-off (eq. 18) makes it periodic.
+is phi_ideal = -2 asin(SL / 2). On each slope theta'_ideal is the mid-stance velocity of the
+periodic gait with that step angle whose step takes T; the push-off (eq. 18) makes it periodic.
 """
 
 from __future__ import annotations

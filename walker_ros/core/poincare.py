@@ -16,7 +16,7 @@ import numpy as np
 
 from walker_ros.core.hybrid_sim import THETA_FALL_RAD
 from walker_ros.core.impact import heel_strike
-from walker_ros.core.integrator import DEFAULT_MAX_SUBSTEP, Event, integrate
+from walker_ros.core.integrator import Event, integrate
 from walker_ros.core.model import WalkerState
 
 #: Sub-step for passive gait computations (finer than the closed loop's: fixed points to 1e-12).
@@ -190,7 +190,7 @@ def find_fixed_point(
         raise NoGait(f"Newton iteration for the {gait}-period gait at slope {slope_rad} failed")
     step = passive_step(post_strike_state(float(x[0]), float(x[1])), slope_rad, max_substep)
     eig = np.linalg.eigvals(stride_jacobian(x, slope_rad, max_substep=max_substep))
-    eig = sorted(eig, key=lambda e: (-abs(e), -e.imag))
+    eig_sorted = sorted(eig, key=lambda e: (-abs(e), -e.imag))
     start = post_strike_state(float(x[0]), float(x[1]))
     return PassiveGait(
         slope_rad=slope_rad,
@@ -200,7 +200,7 @@ def find_fixed_point(
         phi=start.phi,
         phi_dot=start.phi_dot,
         step_time=step.step_time,
-        eigenvalues=tuple(complex(e) for e in eig),
+        eigenvalues=tuple(complex(e) for e in eig_sorted),
         theta_dot_mid=step.mid_stance.theta_dot,
         phi_mid=step.mid_stance.phi,
         phi_dot_mid=step.mid_stance.phi_dot,

@@ -31,8 +31,17 @@ from walker_ros.core.terrain import SlopeProfile
 
 CONTROL_MODES = ("dclf", "passive")
 _KEYS = {
-    "name", "description", "steps", "lambda", "slope", "slope_profile", "initial",
-    "disturbances", "reference", "theta_dot_ref", "control",
+    "name",
+    "description",
+    "steps",
+    "lambda",
+    "slope",
+    "slope_profile",
+    "initial",
+    "disturbances",
+    "reference",
+    "theta_dot_ref",
+    "control",
 }
 
 
@@ -111,7 +120,9 @@ def _slope(value: Any, key: str) -> float:
 def parse_scenario(data: Any, name: str = "scenario") -> Scenario:
     """Validate a scenario mapping (as loaded from YAML)."""
     if not isinstance(data, dict):
-        raise ScenarioError(f"{name}: expected a mapping of scenario keys, got {type(data).__name__}")
+        raise ScenarioError(
+            f"{name}: expected a mapping of scenario keys, got {type(data).__name__}"
+        )
     unknown = sorted(set(map(str, data)) - _KEYS)
     if unknown:
         raise ScenarioError(
@@ -132,8 +143,12 @@ def parse_scenario(data: Any, name: str = "scenario") -> Scenario:
             key = f"slope_profile[{i}]"
             if not isinstance(item, dict) or set(item) != {"from_step", "slope"}:
                 raise ScenarioError(f"scenario key '{key}': expected {{from_step, slope}}")
-            changes.append((_step_index(item["from_step"], key + ".from_step"),
-                            _slope(item["slope"], key + ".slope")))
+            changes.append(
+                (
+                    _step_index(item["from_step"], key + ".from_step"),
+                    _slope(item["slope"], key + ".slope"),
+                )
+            )
         try:
             terrain = SlopeProfile(tuple(changes))
         except ValueError as exc:
@@ -166,7 +181,9 @@ def parse_scenario(data: Any, name: str = "scenario") -> Scenario:
         dist.append(Disturbance(_step_index(item["step"], key + ".step"), imp))
     reference = data.get("reference", "exact")
     if reference not in REFERENCE_MODES:
-        raise ScenarioError(f"scenario key 'reference': expected one of {REFERENCE_MODES}, got {reference!r}")
+        raise ScenarioError(
+            f"scenario key 'reference': expected one of {REFERENCE_MODES}, got {reference!r}"
+        )
     tdr = None
     if "theta_dot_ref" in data:
         tdr = _number(data["theta_dot_ref"], "theta_dot_ref")
@@ -174,7 +191,9 @@ def parse_scenario(data: Any, name: str = "scenario") -> Scenario:
             raise ScenarioError(f"scenario key 'theta_dot_ref': expected -1 < value < 0, got {tdr}")
     control = data.get("control", "dclf")
     if control not in CONTROL_MODES:
-        raise ScenarioError(f"scenario key 'control': expected one of {CONTROL_MODES}, got {control!r}")
+        raise ScenarioError(
+            f"scenario key 'control': expected one of {CONTROL_MODES}, got {control!r}"
+        )
     return Scenario(
         name=str(data.get("name", name)),
         steps=steps,

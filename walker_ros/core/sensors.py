@@ -24,7 +24,7 @@ class SensorModel:
         return [float(x) for x in self._rng.normal(0.0, self.noise_std_rad, k)]
 
     def joint_state(self, s: WalkerState) -> WalkerState:
-        """Measured (theta, theta', phi, phi'); angle noise std sigma, velocity noise std 10 sigma."""
+        """Measured (theta, theta', phi, phi'): angle noise std sigma, velocity noise 10 sigma."""
         if self.noise_std_rad == 0.0:
             return s
         n = self._n(4)

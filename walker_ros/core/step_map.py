@@ -60,7 +60,9 @@ def push_off_for(
     return (math.cos(phi_strike) * a - b) / math.sin(phi_strike)
 
 
-def _stance_time(theta_dot_mid: float, theta_from: float, theta_to: float, slope_rad: float) -> float:
+def stance_time(
+    theta_dot_mid: float, theta_from: float, theta_to: float, slope_rad: float
+) -> float:
     """Time for the stance leg to go between two angles on the stance of mid-stance speed
     ``theta_dot_mid``: integral of dtheta / |theta'(theta)|, with
     theta'(theta)^2 = theta'_mid^2 + 2 (cos(slope) - cos(theta - slope))."""
@@ -79,13 +81,13 @@ def _stance_time(theta_dot_mid: float, theta_from: float, theta_to: float, slope
 def time_mid_to_strike(theta_dot_mid: float, phi_strike: float, slope_rad: float) -> float:
     """t_mid2strike (eq. 17): from theta = 0 to theta = phi_strike / 2 (the printed limits are
     swapped; the time is the integral of dtheta / |theta'| over the stance angle covered)."""
-    return _stance_time(theta_dot_mid, 0.5 * phi_strike, 0.0, slope_rad)
+    return stance_time(theta_dot_mid, 0.5 * phi_strike, 0.0, slope_rad)
 
 
 def time_strike_to_mid(theta_dot_next_mid: float, phi_strike: float, slope_rad: float) -> float:
     """From just after a strike at ``phi_strike`` (theta+ = -phi/2) to the next mid-stance, given
     the velocity there."""
-    return _stance_time(theta_dot_next_mid, 0.0, -0.5 * phi_strike, slope_rad)
+    return stance_time(theta_dot_next_mid, 0.0, -0.5 * phi_strike, slope_rad)
 
 
 def step_length(phi_strike: float) -> float:

@@ -12,7 +12,6 @@ noise the refinement is only as good as the model, and the PD terms are what is 
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 from walker_ros.core.integrator import DEFAULT_MAX_SUBSTEP, Event, integrate
@@ -49,7 +48,9 @@ def computed_torque(
     phi_des, phi_dot_des, phi_ddot_des = plan.reference(t)
     terms = phi_ddot_passive_terms(state.theta, state.theta_dot, state.phi, slope_rad)
     # phi'' = terms - tau; ask for phi'' = phi''_des + kp e + kd e'.
-    return terms - phi_ddot_des - p.kp * (phi_des - state.phi) - p.kd * (phi_dot_des - state.phi_dot)
+    return (
+        terms - phi_ddot_des - p.kp * (phi_des - state.phi) - p.kd * (phi_dot_des - state.phi_dot)
+    )
 
 
 def _predict(state: WalkerState, dt: float, slope: float, tau: float, p: SwingControlParams):

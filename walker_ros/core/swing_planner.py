@@ -11,7 +11,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from walker_ros.core.step_map import time_mid_to_strike
+from walker_ros.core.step_map import stance_time, time_mid_to_strike
 
 
 @dataclass(frozen=True)
@@ -56,12 +56,11 @@ def plan_swing(
 
 def stance_angle_at(theta_dot_mid: float, slope_rad: float, t: float, n: int = 64) -> float:
     """Stance angle t after mid-stance, by inverting the stance-time integral (for checks only)."""
-    from walker_ros.core.step_map import _stance_time  # local: private helper of the map
 
     lo, hi = -1.2, 0.0
     for _ in range(n):
         mid = 0.5 * (lo + hi)
-        tm = _stance_time(theta_dot_mid, mid, 0.0, slope_rad)
+        tm = stance_time(theta_dot_mid, mid, 0.0, slope_rad)
         if math.isnan(tm) or tm > t:
             lo = mid
         else:

@@ -10,7 +10,7 @@ from dataclasses import dataclass
 class SlopeProfile:
     """Slope (rad, > 0 downhill) as a function of the step index.
 
-    ``changes`` is a sorted tuple of ``(from_step, slope_rad)``; the first entry must start at step 0.
+    ``changes`` is a sorted tuple of ``(from_step, slope_rad)``; the first starts at step 0.
     The slope of step k is the one under the stance foot at mid-stance k. It changes at the heel
     strike that begins step k's stance (the new stance foot lands on the new slope); see
     ``WalkerSimulator`` for how the state is re-expressed in the new slope frame.
