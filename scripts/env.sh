@@ -16,12 +16,18 @@ export PATH="${_walker_venv}/bin:${_walker_install}/bin:${PATH:-}"
 _walker_py="$("${_walker_venv}/bin/python" -c 'import sys; print(f"python{sys.version_info[0]}.{sys.version_info[1]}")')"
 export AMENT_PREFIX_PATH="${_walker_install}:${_walker_venv}${AMENT_PREFIX_PATH:+:${AMENT_PREFIX_PATH}}"
 export CMAKE_PREFIX_PATH="${_walker_install}:${_walker_venv}${CMAKE_PREFIX_PATH:+:${CMAKE_PREFIX_PATH}}"
-export PYTHONPATH="${_walker_install}/lib/${_walker_py}/site-packages${PYTHONPATH:+:${PYTHONPATH}}"
+# walker_ros is installed in develop mode (colcon --symlink-install): its sources and the egg-info
+# colcon keeps in build/walker_ros are what the installed executables import.
+export PYTHONPATH="${_walker_root}:${_walker_root}/build/walker_ros:${_walker_install}/lib/${_walker_py}/site-packages${PYTHONPATH:+:${PYTHONPATH}}"
 export LD_LIBRARY_PATH="${_walker_install}/lib:${_walker_venv}/lib${LD_LIBRARY_PATH:+:${LD_LIBRARY_PATH}}"
 
-# DDS stays on this machine: discovery limited to localhost and Fast DDS bound to 127.0.0.1.
+# DDS stays on this machine: the shipped Fast DDS profile binds every socket to 127.0.0.1 and
+# confines discovery's multicast to the loopback interface. (Measured here: with
+# ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST the Kilted rmw adds a socket on the machine's network
+# address despite the profile; with SUBNET and the profile there is none. test_ros_foundation.py
+# checks the sockets of a running node.)
 export RMW_IMPLEMENTATION="${RMW_IMPLEMENTATION:-rmw_fastrtps_cpp}"
-export ROS_AUTOMATIC_DISCOVERY_RANGE="${ROS_AUTOMATIC_DISCOVERY_RANGE:-LOCALHOST}"
+export ROS_AUTOMATIC_DISCOVERY_RANGE="${ROS_AUTOMATIC_DISCOVERY_RANGE:-SUBNET}"
 export FASTDDS_DEFAULT_PROFILES_FILE="${FASTDDS_DEFAULT_PROFILES_FILE:-${_walker_root}/config/fastdds_localhost.xml}"
 export ROS_DOMAIN_ID="${ROS_DOMAIN_ID:-42}"
 export WALKER_ROS_ROOT="${_walker_root}"

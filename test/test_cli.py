@@ -46,7 +46,7 @@ def test_walker_gait_explains_missing_gait():
 
 
 def test_walker_sim_writes_steps_and_summary(tmp_path):
-    scn = ROOT / "config/scenarios/paper_1_push_pull.yaml"
+    scn = ROOT / "config/scenarios/paper_1_push.yaml"
     p = _run("walker_ros.cli.sim", "--scenario", str(scn), "--out", str(tmp_path), "--steps", "8")
     assert p.returncode == 0, p.stderr
     rows = list(csv.DictReader((tmp_path / "steps.csv").open()))
