@@ -13,6 +13,7 @@ import math
 from dataclasses import dataclass, field
 from enum import Enum
 
+from walker_ros.core import events as ev
 from walker_ros.core.energy import hip_work_tick
 from walker_ros.core.impact import heel_strike, hip_impulse
 from walker_ros.core.integrator import DEFAULT_MAX_SUBSTEP, Event, integrate
@@ -29,10 +30,6 @@ class FallReason(Enum):
     FELL_BACKWARD = "fell_backward"  # theta' reached 0: the walker stops and falls back (eq. 9)
     FLIGHT = "flight"  # theta'^2 > cos(theta - slope): the stance foot leaves the ground (eq. 9)
     NO_HEEL_STRIKE = "no_heel_strike"  # the hip reached the ground without a heel strike
-
-
-#: The hip is considered on the ground (no strike happened) beyond this stance angle.
-THETA_FALL_RAD = 1.2
 
 
 @dataclass(frozen=True)
@@ -65,25 +62,6 @@ class FallEvent:
 
 
 SimEvent = MidStanceEvent | FootStrikeEvent | FallEvent
-
-
-def _mid_stance(s: WalkerState) -> float:
-    return -s.theta  # rises through 0 as theta decreases through 0
-
-
-def _strike(s: WalkerState) -> float:
-    # Rises through zero when the swing foot in front reaches the ground (phi - 2 theta goes
-    # from < 0 to 0 with theta < 0). The scuffing crossing near mid-stance falls through zero and
-    # is not watched; before mid-stance this event is not armed at all.
-    return s.phi - 2.0 * s.theta
-
-
-def _fell_backward(s: WalkerState) -> float:
-    return s.theta_dot
-
-
-def _hip_down(s: WalkerState) -> float:
-    return -s.theta - THETA_FALL_RAD
 
 
 @dataclass
@@ -217,15 +195,15 @@ class WalkerSimulator:
             return s.theta_dot * s.theta_dot - math.cos(s.theta - slope)
 
         common = (
-            Event(FallReason.FELL_BACKWARD.value, _fell_backward, +1),
+            Event(FallReason.FELL_BACKWARD.value, ev.fell_backward, +1),
             Event(FallReason.FLIGHT.value, flight, +1),
         )
         if self.phase is Phase.TO_MID_STANCE:
-            return (Event("mid_stance", _mid_stance, +1), *common)
+            return (Event("mid_stance", ev.mid_stance, +1), *common)
         return (
-            Event("strike", _strike, +1),
+            Event("strike", ev.swing_foot_contact, +1),
             *common,
-            Event(FallReason.NO_HEEL_STRIKE.value, _hip_down, +1),
+            Event(FallReason.NO_HEEL_STRIKE.value, ev.hip_down, +1),
         )
 
     def _sample_clearance(self, elapsed: float, s: WalkerState) -> None:

@@ -14,7 +14,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from walker_ros.core.hybrid_sim import THETA_FALL_RAD
+from walker_ros.core import events as ev
 from walker_ros.core.impact import heel_strike
 from walker_ros.core.integrator import Event, integrate
 from walker_ros.core.model import WalkerState
@@ -74,22 +74,6 @@ def post_strike_state(theta: float, theta_dot: float) -> WalkerState:
     return WalkerState(theta, theta_dot, 2.0 * theta, (1.0 - math.cos(2.0 * theta)) * theta_dot)
 
 
-def _ev_mid(s: WalkerState) -> float:
-    return -s.theta
-
-
-def _ev_strike(s: WalkerState) -> float:
-    return s.phi - 2.0 * s.theta
-
-
-def _ev_back(s: WalkerState) -> float:
-    return s.theta_dot
-
-
-def _ev_down(s: WalkerState) -> float:
-    return -s.theta - THETA_FALL_RAD
-
-
 _HORIZON = 50.0
 
 
@@ -102,7 +86,7 @@ def passive_step(
         _HORIZON,
         slope_rad,
         0.0,
-        (Event("mid", _ev_mid, +1), Event("back", _ev_back, +1)),
+        (Event("mid", ev.mid_stance, +1), Event("back", ev.fell_backward, +1)),
         max_substep,
     )
     if seg1.event != "mid":
@@ -113,9 +97,9 @@ def passive_step(
         slope_rad,
         0.0,
         (
-            Event("strike", _ev_strike, +1),
-            Event("back", _ev_back, +1),
-            Event("down", _ev_down, +1),
+            Event("strike", ev.swing_foot_contact, +1),
+            Event("back", ev.fell_backward, +1),
+            Event("down", ev.hip_down, +1),
         ),
         max_substep,
     )

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from walker_ros.core.events import swing_foot_contact
 from walker_ros.core.integrator import DEFAULT_MAX_SUBSTEP, Event, integrate
 from walker_ros.core.model import WalkerState, phi_ddot_passive_terms
 from walker_ros.core.swing_planner import SwingPlan
@@ -34,11 +35,7 @@ class SwingControlParams:
             raise ValueError("torque_limit must be > 0")
 
 
-def _strike_fn(s: WalkerState) -> float:
-    return s.phi - 2.0 * s.theta
-
-
-_STRIKE_EVENTS = (Event("strike", _strike_fn, +1),)
+_STRIKE_EVENTS = (Event("strike", swing_foot_contact, +1),)
 
 
 def computed_torque(
