@@ -114,3 +114,15 @@ def test_energy_bookkeeping():
         sum(2 * math.sin(abs(r.phi_strike) / 2) for r in res.rows[:-1])
     )
     assert s["cost_of_transport"] > 0
+
+
+def test_planned_clearance_flags_a_plan_that_dips():
+    from walker_ros.core.swing_planner import plan_swing, planned_clearance
+
+    g = passive_gait(0.009)
+    good = plan_swing(0, g.phi_mid, g.phi_dot_mid, g.phi_strike, g.theta_dot_mid, 0.009)
+    assert planned_clearance(good) > 0
+    # a swing leg still behind and moving backward at mid-stance must be rushed forward late:
+    # the cubic's foot goes below the ground before the planned strike
+    bad = plan_swing(0, 0.3, 1.0, -0.4, -0.06, 0.009)
+    assert planned_clearance(bad) < 0
