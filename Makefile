@@ -50,7 +50,7 @@ unit: setup
 test: lint typecheck unit
 
 bench: setup
-	$(ENV) python scripts/bench.py
+	@echo "make bench: no benchmarks yet; they arrive with the performance work (issue 7)."
 
 clean:
 	rm -rf build install log
