@@ -17,7 +17,7 @@ import math
 from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
 
-from walker_ros.core.dclf import DclfParams, StepCommand, dclf_step_command, lyapunov
+from walker_ros.core.dclf import DclfParams, dclf_step_command, lyapunov
 from walker_ros.core.energy import cost_of_transport, push_off_work
 from walker_ros.core.gait_supervisor import GaitReference, GaitSupervisor, SupervisorParams
 from walker_ros.core.hybrid_sim import (
@@ -31,8 +31,7 @@ from walker_ros.core.scenario import Scenario
 from walker_ros.core.sensors import SensorModel
 from walker_ros.core.slope_estimator import SlopeEstimator, SlopeEstimatorParams
 from walker_ros.core.step_map import step_length
-from walker_ros.core.swing_control import SwingControlParams, tick_torque
-from walker_ros.core.swing_planner import SwingPlan, plan_swing
+from walker_ros.core.swing_control import SwingController, SwingControlParams
 
 
 @dataclass(frozen=True)
@@ -93,41 +92,6 @@ class RunResult:
     fell: bool
     fall_reason: str
     summary: dict
-
-
-class SwingController:
-    """The swing controller node's core: one plan per step command, one torque per tick."""
-
-    def __init__(self, params: SwingControlParams) -> None:
-        self.params = params
-        self.plan: SwingPlan | None = None
-        self.t_mid = 0.0
-        self.active = False
-
-    def on_step_command(
-        self, cmd: StepCommand, mid: MidStanceEvent, measured_phi: float, measured_phi_dot: float
-    ) -> SwingPlan:
-        self.plan = plan_swing(
-            cmd.step,
-            measured_phi,
-            measured_phi_dot,
-            cmd.phi_strike,
-            cmd.theta_dot_mid,
-            cmd.slope_est_rad,
-        )
-        self.t_mid = mid.time
-        self.active = True
-        return self.plan
-
-    def on_strike(self) -> None:
-        self.active = False
-
-    def torque(self, t: float, dt: float, measured) -> float:
-        if not self.active or self.plan is None:
-            return 0.0
-        return tick_torque(
-            self.plan, t - self.t_mid, dt, measured, self.plan.slope_rad, self.params
-        )
 
 
 def initial_simulator(scn: Scenario, cfg: LoopConfig) -> WalkerSimulator:

@@ -14,10 +14,12 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from walker_ros.core.dclf import StepCommand
 from walker_ros.core.events import swing_foot_contact
+from walker_ros.core.hybrid_sim import MidStanceEvent
 from walker_ros.core.integrator import DEFAULT_MAX_SUBSTEP, Event, integrate
 from walker_ros.core.model import WalkerState, phi_ddot_passive_terms
-from walker_ros.core.swing_planner import SwingPlan
+from walker_ros.core.swing_planner import SwingPlan, plan_swing
 
 
 @dataclass(frozen=True)
@@ -124,3 +126,38 @@ def _refine(
     # The strike is due within two ticks: aim the strike itself (phi moves ~ -t^2/2 per torque).
     tau = _secant(strike_miss, tau0, 2.0 * dt * dt, limit)
     return tau if tau is not None else tau0
+
+
+class SwingController:
+    """The swing controller node's core: one plan per step command, one torque per tick."""
+
+    def __init__(self, params: SwingControlParams) -> None:
+        self.params = params
+        self.plan: SwingPlan | None = None
+        self.t_mid = 0.0
+        self.active = False
+
+    def on_step_command(
+        self, cmd: StepCommand, mid: MidStanceEvent, measured_phi: float, measured_phi_dot: float
+    ) -> SwingPlan:
+        self.plan = plan_swing(
+            cmd.step,
+            measured_phi,
+            measured_phi_dot,
+            cmd.phi_strike,
+            cmd.theta_dot_mid,
+            cmd.slope_est_rad,
+        )
+        self.t_mid = mid.time
+        self.active = True
+        return self.plan
+
+    def on_strike(self) -> None:
+        self.active = False
+
+    def torque(self, t: float, dt: float, measured: WalkerState) -> float:
+        if not self.active or self.plan is None:
+            return 0.0
+        return tick_torque(
+            self.plan, t - self.t_mid, dt, measured, self.plan.slope_rad, self.params
+        )
