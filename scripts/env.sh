@@ -12,7 +12,8 @@ if [[ ! -x "${_walker_venv}/bin/python" ]]; then
 fi
 
 export VIRTUAL_ENV="${_walker_venv}"
-export PATH="${_walker_venv}/bin:${_walker_install}/bin:${PATH:-}"
+# The executables live where `ros2 run` looks for them (lib/walker_ros); put them on PATH too.
+export PATH="${_walker_venv}/bin:${_walker_install}/lib/walker_ros:${_walker_install}/bin:${PATH:-}"
 _walker_py="$("${_walker_venv}/bin/python" -c 'import sys; print(f"python{sys.version_info[0]}.{sys.version_info[1]}")')"
 export AMENT_PREFIX_PATH="${_walker_install}:${_walker_venv}${AMENT_PREFIX_PATH:+:${AMENT_PREFIX_PATH}}"
 export CMAKE_PREFIX_PATH="${_walker_install}:${_walker_venv}${CMAKE_PREFIX_PATH:+:${CMAKE_PREFIX_PATH}}"

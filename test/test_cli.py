@@ -76,3 +76,14 @@ def test_walker_sim_rejects_bad_scenario(tmp_path):
     bad.write_text("steps: 5\nlambda: 2\n")
     p = _run("walker_ros.cli.sim", "--scenario", str(bad), "--out", str(tmp_path / "o"))
     assert p.returncode == 2 and "lambda" in p.stderr
+
+
+def test_readme_commands_work_in_a_shell_that_sourced_env_sh():
+    p = subprocess.run(
+        ["bash", "-c", "set -u; source scripts/env.sh && walker_gait --help && walker_sim --help"],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+    )
+    assert p.returncode == 0, p.stderr
+    assert "walker_gait" in p.stdout and "walker_sim" in p.stdout

@@ -91,3 +91,24 @@ def test_event_refinement_picks_the_earliest_of_two_events():
     res = integrate(s, 1.0, 0.0, 0.0, events, max_substep=0.5)
     assert res.event == "early"
     assert abs(res.state.theta) < 1e-14
+
+
+def test_timed_impulse_applies_at_that_time():
+    from walker_ros.core.hybrid_sim import WalkerSimulator
+    from walker_ros.core.poincare import passive_gait
+    from walker_ros.core.terrain import SlopeProfile
+
+    g = passive_gait(SLOPE)
+    terrain = SlopeProfile.constant(SLOPE)
+    plain = WalkerSimulator.at_mid_stance(g.theta_dot_mid, g.phi_mid, g.phi_dot_mid, terrain)
+    pushed = WalkerSimulator.at_mid_stance(g.theta_dot_mid, g.phi_mid, g.phi_dot_mid, terrain)
+    pushed.schedule_impulse_at_time(0.3, 0.02)
+    plain.start()
+    pushed.start()
+    plain.advance_to(0.3, 0.0)
+    pushed.advance_to(0.3, 0.0)
+    th = plain.state.theta
+    # the impulse lands exactly at t = 0.3: theta' jumps by -J cos(theta - slope)
+    assert pushed.state.theta == plain.state.theta
+    expected = plain.state.theta_dot - 0.02 * math.cos(th - SLOPE)
+    assert abs(pushed.state.theta_dot - expected) < 1e-15

@@ -12,6 +12,16 @@ from walker_ros.core.nominal_gait import nominal_gait
 from walker_ros.core.poincare import NoGait, find_fixed_point, gait_table
 
 
+def _emit(as_json: bool, data: dict, title: str, table: dict) -> None:
+    """Print ``data`` as JSON, or ``title`` and the numbers of ``table`` as an aligned list."""
+    if as_json:
+        print(json.dumps(data, indent=2))
+        return
+    print(title)
+    for k, v in table.items():
+        print(f"  {k:<16} {v: .12f}")
+
+
 def _fixed_point(args: argparse.Namespace) -> int:
     try:
         g = find_fixed_point(args.slope, args.gait)
@@ -37,23 +47,17 @@ def _fixed_point(args: argparse.Namespace) -> int:
         "phi_dot_mid": g.phi_dot_mid,
         "step_length": g.step_length,
     }
-    if args.json:
-        print(json.dumps(data, indent=2))
-    else:
-        print(f"{g.gait}-period passive gait on slope {g.slope_rad} rad (just after heel strike)")
-        for k in (
-            "theta",
-            "theta_dot",
-            "phi",
-            "phi_dot",
-            "step_time",
-            "theta_dot_mid",
-            "step_length",
-        ):
-            print(f"  {k:<14} {data[k]: .12f}")
+    scalars = ("theta", "theta_dot", "phi", "phi_dot", "step_time", "theta_dot_mid", "step_length")
+    _emit(
+        args.json,
+        data,
+        f"{g.gait}-period passive gait on slope {g.slope_rad} rad (just after heel strike)",
+        {k: data[k] for k in scalars},
+    )
+    if not args.json:
         for e in g.eigenvalues:
-            print(f"  eigenvalue     {e.real: .12f} {e.imag:+.12f}i  |{abs(e):.6f}|")
-        print(f"  stable         {g.stable}")
+            print(f"  eigenvalue       {e.real: .12f} {e.imag:+.12f}i  |{abs(e):.6f}|")
+        print(f"  stable           {g.stable}")
     return 0
 
 
@@ -68,12 +72,7 @@ def _nominal(args: argparse.Namespace) -> int:
         "speed": n.speed,
         "step_length": n.step_length,
     }
-    if args.json:
-        print(json.dumps(data, indent=2))
-    else:
-        print(f"human-like nominal gait on slope {n.slope_rad} rad (sec. 3.4)")
-        for k, v in data.items():
-            print(f"  {k:<16} {v: .10f}")
+    _emit(args.json, data, f"human-like nominal gait on slope {n.slope_rad} rad (sec. 3.4)", data)
     return 0
 
 

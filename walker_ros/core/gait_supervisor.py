@@ -71,14 +71,18 @@ class GaitSupervisor:
 
     def _downhill_reference(self, slope: float, last_phi: float | None) -> tuple[float, float, str]:
         mode = self.params.reference_mode
-        try:
-            gait = passive_gait(round(slope, 12))
-        except NoGait:
-            gait = None
-        phi_passive = gait.phi_strike if gait is not None else (last_phi or -0.4)
+        gait = None
+        if mode in ("exact", "fixed") or last_phi is None:  # eq. 21 needs no fixed point
+            try:
+                gait = passive_gait(round(slope, 12))
+            except NoGait:
+                gait = None
         if mode in ("exact", "fixed") and gait is not None:
             return gait.theta_dot_mid, gait.phi_strike, "passive fixed point"
-        phi = last_phi if last_phi is not None else phi_passive
+        if last_phi is not None:
+            phi = last_phi
+        else:
+            phi = gait.phi_strike if gait is not None else -0.4
         if mode == "exact":
             return eq21_reference(phi), phi, "eq. 21 (no passive gait at this slope)"
         return eq21_reference(phi), phi, "eq. 21"

@@ -17,7 +17,7 @@ from walker_ros.core import events as ev
 from walker_ros.core.energy import hip_work_tick
 from walker_ros.core.impact import heel_strike, hip_impulse
 from walker_ros.core.integrator import DEFAULT_MAX_SUBSTEP, Event, integrate
-from walker_ros.core.model import WalkerState, swing_foot_height
+from walker_ros.core.model import WalkerState, admissibility_margin, swing_foot_height
 from walker_ros.core.terrain import SlopeProfile
 
 
@@ -192,7 +192,7 @@ class WalkerSimulator:
         slope = self.slope_rad
 
         def flight(s: WalkerState) -> float:
-            return s.theta_dot * s.theta_dot - math.cos(s.theta - slope)
+            return -admissibility_margin(s.theta, s.theta_dot, slope)[1]
 
         common = (
             Event(FallReason.FELL_BACKWARD.value, ev.fell_backward, +1),
@@ -208,7 +208,9 @@ class WalkerSimulator:
 
     def _sample_clearance(self, elapsed: float, s: WalkerState) -> None:
         if s.phi < 0.0 and s.phi - 2.0 * s.theta < 0.0:
-            self._clearance_samples.append((self._seg_start + elapsed, swing_foot_height(*_tp(s))))
+            self._clearance_samples.append(
+                (self._seg_start + elapsed, swing_foot_height(s.theta, s.phi))
+            )
 
     def _min_clearance(self, strike_time: float) -> float:
         samples = self._clearance_samples
@@ -258,20 +260,18 @@ class WalkerSimulator:
         return out
 
     def _check_admissible(self) -> FallEvent | None:
-        s = self.state
-        if s.theta_dot >= 0.0:
+        backward, flight = admissibility_margin(
+            self.state.theta, self.state.theta_dot, self.slope_rad
+        )
+        if backward <= 0.0:
             return self._fall(FallReason.FELL_BACKWARD)
-        if s.theta_dot * s.theta_dot >= math.cos(s.theta - self.slope_rad):
+        if flight <= 0.0:
             return self._fall(FallReason.FLIGHT)
         return None
 
     def _fall(self, reason: FallReason) -> FallEvent:
         self.fallen = FallEvent(self.step, self.time, self.state, reason)
         return self.fallen
-
-
-def _tp(s: WalkerState) -> tuple[float, float]:
-    return s.theta, s.phi
 
 
 __all__ = [

@@ -63,8 +63,3 @@ def admissibility_margin(theta: float, theta_dot: float, slope_rad: float) -> tu
     ``flight_margin = cos(theta - slope) - theta_dot^2`` (below zero the stance foot lifts off).
     """
     return -theta_dot, math.cos(theta - slope_rad) - theta_dot * theta_dot
-
-
-def hip_position(theta: float) -> tuple[float, float]:
-    """Hip position relative to the stance foot in the slope frame (x down the slope, y normal)."""
-    return -math.sin(theta), math.cos(theta)
