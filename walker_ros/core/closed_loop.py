@@ -20,15 +20,11 @@ from dataclasses import asdict, dataclass, field
 from walker_ros.core.dclf import DclfParams, dclf_step_command, lyapunov
 from walker_ros.core.energy import cost_of_transport, push_off_work
 from walker_ros.core.gait_supervisor import GaitReference, GaitSupervisor, SupervisorParams
-from walker_ros.core.hybrid_sim import (
-    FallEvent,
-    FootStrikeEvent,
-    MidStanceEvent,
-    WalkerSimulator,
-)
+from walker_ros.core.hybrid_sim import FallEvent, WalkerSimulator
 from walker_ros.core.initial_state import mid_stance_swing_state
 from walker_ros.core.scenario import Scenario
 from walker_ros.core.sensors import SensorModel
+from walker_ros.core.sim_runner import MidStanceReport, SimRunner, StrikeReport
 from walker_ros.core.slope_estimator import SlopeEstimator, SlopeEstimatorParams
 from walker_ros.core.step_map import step_length
 from walker_ros.core.swing_control import SwingController, SwingControlParams
@@ -130,20 +126,19 @@ def run_scenario(
     supervisor = GaitSupervisor(supervisor_params_for(scn, cfg))
     swing = SwingController(cfg.swing)
     passive = scn.control == "passive"
-    dt = cfg.tick
 
     rows: list[StepRecord] = []
     last_phi: float | None = None
     fell, fall_reason = False, ""
-    tick = 0
     tau = 0.0
-    events = sim.start()
+    runner = SimRunner(sim, sensors, cfg.tick)
+    reports = runner.start()
     while True:
-        for ev in events:
-            if isinstance(ev, MidStanceEvent):
+        for rep in reports:
+            if isinstance(rep, MidStanceReport):
+                ev, meas = rep.event, rep.measured
                 if rows:
                     rows[-1].hip_work = sim.last_step_hip_work
-                meas = sensors.joint_state(ev.state)
                 ref: GaitReference = supervisor.update(
                     ev.step, meas.theta_dot, estimator.estimate.slope_rad, last_phi
                 )
@@ -178,11 +173,11 @@ def run_scenario(
                     row.saturated = cmd.saturated
                     sim.push_off = cmd.push_off
                     swing.on_step_command(cmd, ev, meas.phi, meas.phi_dot)
-            elif isinstance(ev, FootStrikeEvent):
+            elif isinstance(rep, StrikeReport):
+                ev = rep.event
                 swing.on_strike()
-                phi_meas, beta_meas = sensors.strike(ev.before, ev.slope_rad)
-                estimator.update(ev.step, phi_meas, beta_meas)
-                last_phi = phi_meas
+                estimator.update(ev.step, rep.phi_measured, rep.stance_angle_to_gravity_measured)
+                last_phi = rep.phi_measured
                 row = rows[-1]
                 row.phi_strike = ev.before.phi
                 row.push_off = ev.push_off
@@ -190,19 +185,17 @@ def run_scenario(
                 row.step_length = step_length(ev.before.phi)
                 row.min_foot_clearance = ev.min_foot_clearance
                 row.strike_time = ev.time
-            elif isinstance(ev, FallEvent):
-                fell, fall_reason = True, ev.reason.value
+            elif isinstance(rep, FallEvent):
+                fell, fall_reason = True, rep.reason.value
                 if rows:
                     rows[-1].fell = True
-                    rows[-1].fall_reason = ev.reason.value
+                    rows[-1].fall_reason = rep.reason.value
         if fell or (rows and rows[-1].step >= scn.steps):
             break
-        t_tick = tick * dt
-        if sim.time >= t_tick:  # a new tick starts: measure, then ask the swing controller
-            meas_state = sensors.joint_state(sim.state)
-            tau = 0.0 if passive else swing.torque(t_tick, dt, meas_state)
-            tick += 1
-        events = sim.advance_to(tick * dt, tau)
+        req = runner.tick_due()
+        if req is not None:  # a new tick starts: measure, then ask the swing controller
+            tau = 0.0 if passive else swing.torque(req.time, cfg.tick, req.measured)
+        reports = runner.advance(tau)
 
     return RunResult(scn, rows, fell, fall_reason, summarize(scn, rows, fell, fall_reason, cfg))
 
