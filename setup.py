@@ -9,6 +9,14 @@ PACKAGE = "walker_ros"
 EXECUTABLES = {
     "walker_gait": "walker_ros.cli.gait:main",
     "walker_sim": "walker_ros.cli.sim:main",
+    "walker_push": "walker_ros.cli.push:main",
+    "walker_stack_params": "walker_ros.cli.stack_params:main",
+    "sim_node": "walker_ros.ros.sim_node:main",
+    "slope_estimator_node": "walker_ros.ros.slope_estimator_node:main",
+    "dclf_controller_node": "walker_ros.ros.dclf_controller_node:main",
+    "swing_controller_node": "walker_ros.ros.swing_controller_node:main",
+    "gait_supervisor_node": "walker_ros.ros.gait_supervisor_node:main",
+    "recorder_node": "walker_ros.ros.recorder_node:main",
 }
 
 setup(

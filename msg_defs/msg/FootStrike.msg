@@ -9,3 +9,4 @@ float64 theta_dot_before             # stance velocity before and after (dimensi
 float64 theta_dot_after
 float64 push_off                     # push-off impulse applied (M sqrt(g l))
 float64 min_foot_clearance           # leg lengths (see walker_ros.core.hybrid_sim)
+float64 phi_before_true              # the simulator's exact phi- (for analysis only)

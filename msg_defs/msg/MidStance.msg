@@ -4,7 +4,8 @@ std_msgs/Header header        # stamp: sim time of the event (physical seconds)
 uint32 step                   # k, 0 for the first mid-stance
 uint64 tick                   # control tick during which the event happened
 float64 time                  # sim time, dimensionless (units of sqrt(l/g)), full precision
-float64 theta_dot             # stance velocity theta'_k (dimensionless, < 0 walking forward)
-float64 phi                   # inter-leg angle at mid-stance (rad)
-float64 phi_dot               # inter-leg angular velocity (dimensionless)
+float64 theta_dot             # measured stance velocity theta'_k (dimensionless, < 0 forward)
+float64 phi                   # measured inter-leg angle at mid-stance (rad)
+float64 phi_dot               # measured inter-leg angular velocity (dimensionless)
 float64 impulse_applied       # hip impulse applied at this mid-stance (M sqrt(g l)), 0 if none
+float64 theta_dot_true        # the simulator's exact theta'_k (for analysis only)

@@ -25,7 +25,11 @@ from walker_ros.core.initial_state import mid_stance_swing_state
 from walker_ros.core.scenario import Scenario
 from walker_ros.core.sensors import SensorModel
 from walker_ros.core.sim_runner import MidStanceReport, SimRunner, StrikeReport
-from walker_ros.core.slope_estimator import SlopeEstimator, SlopeEstimatorParams
+from walker_ros.core.slope_estimator import (
+    SlopeEstimator,
+    SlopeEstimatorParams,
+    measurement_variance_for,
+)
 from walker_ros.core.step_map import step_length
 from walker_ros.core.swing_control import SwingController, SwingControlParams
 
@@ -121,7 +125,9 @@ def run_scenario(
     sensors = SensorModel(cfg.sensor_noise_std_rad, cfg.seed)
     est_params = replace(cfg.estimator, initial_slope_rad=scn.terrain.slope_at_step(0))
     if cfg.sensor_noise_std_rad > 0:
-        est_params = replace(est_params, measurement_variance=2.5 * cfg.sensor_noise_std_rad**2)
+        est_params = replace(
+            est_params, measurement_variance=measurement_variance_for(cfg.sensor_noise_std_rad)
+        )
     estimator = SlopeEstimator(est_params)
     supervisor = GaitSupervisor(supervisor_params_for(scn, cfg))
     swing = SwingController(cfg.swing)

@@ -38,6 +38,14 @@ class SlopeEstimate:
     change_detected: bool
 
 
+def measurement_variance_for(sensor_noise_std_rad: float) -> float:
+    """Variance of slope = phi-/2 - beta with independent angle noise of std sigma on both:
+    (1/4 + 1) sigma^2, doubled for margin; 1e-10 rad^2 for a noise-free simulator."""
+    if sensor_noise_std_rad <= 0.0:
+        return 1e-10
+    return 2.5 * sensor_noise_std_rad**2
+
+
 def geometric_slope(phi_before_strike: float, stance_angle_to_gravity: float) -> float:
     """slope = phi-/2 - beta at a heel strike (beta: stance leg angle to gravity)."""
     return 0.5 * phi_before_strike - stance_angle_to_gravity

@@ -140,15 +140,31 @@ class SwingController:
     def on_step_command(
         self, cmd: StepCommand, mid: MidStanceEvent, measured_phi: float, measured_phi_dot: float
     ) -> SwingPlan:
-        self.plan = plan_swing(
+        return self.plan_step(
             cmd.step,
-            measured_phi,
-            measured_phi_dot,
             cmd.phi_strike,
             cmd.theta_dot_mid,
             cmd.slope_est_rad,
+            mid.time,
+            measured_phi,
+            measured_phi_dot,
         )
-        self.t_mid = mid.time
+
+    def plan_step(
+        self,
+        step: int,
+        phi_strike: float,
+        theta_dot_mid: float,
+        slope_est_rad: float,
+        t_mid: float,
+        measured_phi: float,
+        measured_phi_dot: float,
+    ) -> SwingPlan:
+        """Plan the swing of ``step`` from its mid-stance (time ``t_mid``) to the strike."""
+        self.plan = plan_swing(
+            step, measured_phi, measured_phi_dot, phi_strike, theta_dot_mid, slope_est_rad
+        )
+        self.t_mid = t_mid
         self.active = True
         return self.plan
 

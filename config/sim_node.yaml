@@ -1,0 +1,19 @@
+/**/sim:
+  ros__parameters:
+    use_sim_time: false         # the simulator is the clock: it publishes /clock
+    mode: lockstep              # lockstep | realtime
+    real_time_factor: 1.0       # realtime only
+    sensor_noise_std_rad: 0.0   # joint-angle noise std (velocity noise 10x); 0: exact
+    seed: 0
+    marker_rate_hz: 30.0
+    max_hip_torque: 100.0
+    max_impulse: 0.5            # larger disturbances are rejected as absurd
+    phi_strike_min_rad: -1.0    # step commands outside these limits are rejected
+    phi_strike_max_rad: -0.05
+    push_off_max: 0.6
+    command_timeout_s: 2.0      # lockstep: then zero torque / no push-off until answers resume
+    degraded_timeout_s: 0.02
+    wait_for_nodes: [slope_estimator, dclf_controller, swing_controller, gait_supervisor]
+    recorder_node: recorder
+    start_timeout_s: 60.0
+    exit_when_done: true

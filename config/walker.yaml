@@ -1,0 +1,8 @@
+# Parameters every node of the walker stack shares. Loaded first by scripts/walker_stack.sh;
+# the per-node files below and the scenario overlay come after it.
+/**:
+  ros__parameters:
+    use_sim_time: true          # stamps and logs in sim time (sim_node publishes /clock)
+    control_rate_hz: 200.0      # control ticks per second of sim time
+    leg_length_m: 1.0           # l: time scale sqrt(l/g) of the dimensionless model
+    gravity_m_s2: 9.81          # g

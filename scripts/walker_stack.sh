@@ -1,0 +1,136 @@
+#!/usr/bin/env bash
+# Run the walker node stack on one scenario and record the run to a bag.
+#
+#   scripts/walker_stack.sh --scenario FILE --bag DIR [--steps N] [--mode lockstep|realtime]
+#
+# Starts the recorder and the five nodes, each with the parameter files of config/ plus an
+# overlay made from the scenario (--ros-args --params-file ...), using `ros2 run` when the ros2
+# command exists and the installed executables otherwise. sim_node waits until the graph is
+# connected, walks, and exits; then every other node is stopped with SIGINT (the recorder last,
+# so it writes the final messages). Node logs go to DIR.logs/. Exit status: 0 walked, 3 the
+# walker fell, 2 bad arguments or scenario, 1 a node failed. Ctrl-C stops everything; no process
+# is left behind.
+set -euo pipefail
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+# shellcheck source=env.sh
+source "$ROOT/scripts/env.sh"
+
+usage() { sed -n '2,12p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; }
+SCENARIO="" BAG="" STEPS="" MODE=""
+while [[ $# -gt 0 ]]; do
+  case "$1" in
+    --scenario) SCENARIO="${2:?--scenario needs a file}"; shift 2 ;;
+    --bag) BAG="${2:?--bag needs a directory}"; shift 2 ;;
+    --steps) STEPS="${2:?--steps needs a number}"; shift 2 ;;
+    --mode) MODE="${2:?--mode needs lockstep or realtime}"; shift 2 ;;
+    -h|--help) usage; exit 0 ;;
+    *) echo "walker_stack: unknown argument '$1'" >&2; usage >&2; exit 2 ;;
+  esac
+done
+[[ -n "$SCENARIO" && -n "$BAG" ]] || { echo "walker_stack: --scenario and --bag are required" >&2; usage >&2; exit 2; }
+[[ -z "$MODE" || "$MODE" == lockstep || "$MODE" == realtime ]] || { echo "walker_stack: --mode must be lockstep or realtime" >&2; exit 2; }
+if [[ -e "$BAG" ]] && [[ -n "$(ls -A "$BAG" 2>/dev/null)" ]]; then
+  echo "walker_stack: bag directory $BAG already exists; choose a new --bag" >&2; exit 2
+fi
+
+if command -v ros2 >/dev/null 2>&1; then USE_ROS2=1; else USE_ROS2=0; fi
+PREFIX="$(python3 -c 'from ament_index_python.packages import get_package_prefix as p; print(p("walker_ros"))' 2>/dev/null)" \
+  || { echo "walker_stack: walker_ros is not installed; run 'make setup' (or colcon build) first" >&2; exit 2; }
+CONFIG="$PREFIX/share/walker_ros/config"
+LOGS="${BAG%/}.logs"
+mkdir -p "$LOGS"
+OVERLAY="$LOGS/scenario_params.yaml"
+STEPS_ARG=(); [[ -n "$STEPS" ]] && STEPS_ARG=(--steps "$STEPS")
+MODE_ARG=(); [[ -n "$MODE" ]] && MODE_ARG=(--mode "$MODE")
+CONTROL="$(walker_stack_params --scenario "$SCENARIO" --bag "$BAG" --out "$OVERLAY" "${STEPS_ARG[@]}" "${MODE_ARG[@]}")" || exit 2
+
+set -m  # each node in its own process group: Ctrl-C reaches this script, which stops them
+declare -A PIDS=()
+ORDER=()
+start_node() {  # name executable params-file
+  local name="$1" exe="$2" params="$3"
+  local args=(--ros-args --params-file "$CONFIG/walker.yaml" --params-file "$CONFIG/$params"
+              --params-file "$OVERLAY")
+  if [[ $USE_ROS2 == 1 ]]; then
+    cmd=(ros2 run walker_ros "$exe" "${args[@]}")
+  else
+    cmd=("$PREFIX/lib/walker_ros/$exe" "${args[@]}")
+  fi
+  if [[ "$name" == sim ]]; then
+    PYTHONUNBUFFERED=1 "${cmd[@]}" > >(tee "$LOGS/$name.log") 2>&1 &
+  else
+    PYTHONUNBUFFERED=1 "${cmd[@]}" >"$LOGS/$name.log" 2>&1 &
+  fi
+  PIDS[$name]=$!
+  ORDER+=("$name")
+}
+
+wait_gone() {  # pid: wait up to 10 s for it to exit, then SIGKILL it
+  local pid="$1" name="$2"
+  for _ in $(seq 100); do kill -0 "$pid" 2>/dev/null || return 0; sleep 0.1; done
+  echo "walker_stack: $name did not stop on SIGINT; killing it" >&2
+  kill -KILL "$pid" 2>/dev/null || true
+}
+stop_all() {  # SIGINT every node still running, the recorder last (it drains), then SIGKILL
+  local name
+  for name in "${ORDER[@]}"; do
+    [[ "$name" == recorder ]] || kill -INT "${PIDS[$name]}" 2>/dev/null || true
+  done
+  for name in "${ORDER[@]}"; do
+    [[ "$name" == recorder ]] || wait_gone "${PIDS[$name]}" "$name"
+  done
+  if [[ -n "${PIDS[recorder]:-}" ]]; then
+    kill -INT "${PIDS[recorder]}" 2>/dev/null || true
+    wait_gone "${PIDS[recorder]}" recorder
+  fi
+}
+INTERRUPTED=0
+on_signal() { INTERRUPTED=1; echo "walker_stack: interrupted, stopping the nodes" >&2; stop_all; exit 130; }
+trap on_signal INT TERM
+trap 'stop_all' EXIT
+
+start_node recorder recorder_node recorder.yaml
+start_node slope_estimator slope_estimator_node slope_estimator.yaml
+start_node gait_supervisor gait_supervisor_node gait_supervisor.yaml
+if [[ "$CONTROL" == dclf ]]; then
+  start_node dclf_controller dclf_controller_node dclf_controller.yaml
+  start_node swing_controller swing_controller_node swing_controller.yaml
+fi
+start_node sim sim_node sim_node.yaml
+
+# Wait for the simulator; stop early if any other node dies.
+SIM_STATUS=""
+while :; do
+  if ! kill -0 "${PIDS[sim]}" 2>/dev/null; then
+    set +e; wait "${PIDS[sim]}"; SIM_STATUS=$?; set -e
+    break
+  fi
+  for name in "${ORDER[@]}"; do
+    [[ "$name" == sim ]] && continue
+    if ! kill -0 "${PIDS[$name]}" 2>/dev/null; then
+      set +e; wait "${PIDS[$name]}"; st=$?; set -e
+      echo "walker_stack: $name exited early (status $st); its log ($LOGS/$name.log):" >&2
+      tail -n 20 "$LOGS/$name.log" >&2
+      exit 1
+    fi
+  done
+  sleep 0.2
+done
+
+trap - EXIT
+stop_all
+FAILED=()
+for name in "${ORDER[@]}"; do
+  [[ "$name" == sim ]] && continue
+  set +e; wait "${PIDS[$name]}"; st=$?; set -e
+  if [[ $st -ne 0 ]]; then FAILED+=("$name (status $st)"); fi
+done
+cat "$LOGS/recorder.log" | grep -E "^recorder: wrote" || true
+if [[ ${#FAILED[@]} -gt 0 ]]; then
+  echo "walker_stack: node(s) failed: ${FAILED[*]}; logs in $LOGS" >&2; exit 1
+fi
+case "$SIM_STATUS" in
+  0) echo "walker_stack: done; bag $BAG, logs $LOGS" ;;
+  3) echo "walker_stack: the walker FELL (see the sim log); bag $BAG" >&2; exit 3 ;;
+  *) echo "walker_stack: sim_node failed (status $SIM_STATUS); logs in $LOGS" >&2; exit 1 ;;
+esac

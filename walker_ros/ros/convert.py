@@ -1,0 +1,85 @@
+"""Between core values and messages: the time scale, stamps, joint states.
+
+The core is dimensionless (time in units of sqrt(l/g)); ``/clock`` and header stamps are physical
+seconds. Tick N has the exact stamp N / rate, so the tick index survives the round trip through a
+``sensor_msgs/JointState`` stamp.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from builtin_interfaces.msg import Time
+from sensor_msgs.msg import JointState
+
+from walker_ros.core.model import WalkerState
+
+JOINT_NAMES = ["stance_leg", "hip"]  # theta (from the slope normal) and phi (inter-leg angle)
+
+
+@dataclass(frozen=True)
+class TimeScale:
+    control_rate_hz: float
+    leg_length_m: float
+    gravity_m_s2: float
+
+    @classmethod
+    def from_params(cls, p: dict) -> TimeScale:
+        return cls(p["control_rate_hz"], p["leg_length_m"], p["gravity_m_s2"])
+
+    @property
+    def seconds_per_unit(self) -> float:
+        """One dimensionless time unit in seconds: sqrt(l / g)."""
+        return math.sqrt(self.leg_length_m / self.gravity_m_s2)
+
+    @property
+    def tick_dt(self) -> float:
+        """Control period in dimensionless time: sqrt(g / l) / rate (as the core's LoopConfig)."""
+        return math.sqrt(self.gravity_m_s2 / self.leg_length_m) / self.control_rate_hz
+
+    @property
+    def tick_seconds(self) -> float:
+        return 1.0 / self.control_rate_hz
+
+    def tick_stamp(self, tick: int) -> Time:
+        return ns_to_time(round(tick * 1e9 / self.control_rate_hz))
+
+    def tick_of_stamp(self, stamp: Time) -> int:
+        return round(time_to_ns(stamp) * self.control_rate_hz / 1e9)
+
+    def stamp(self, t_dimensionless: float) -> Time:
+        return ns_to_time(round(t_dimensionless * self.seconds_per_unit * 1e9))
+
+
+def ns_to_time(ns: int) -> Time:
+    return Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
+
+
+def time_to_ns(t: Time) -> int:
+    return t.sec * 1_000_000_000 + t.nanosec
+
+
+def joint_state_msg(stamp: Time, s: WalkerState, hip_effort: float) -> JointState:
+    msg = JointState()
+    msg.header.stamp = stamp
+    msg.header.frame_id = "slope"
+    msg.name = list(JOINT_NAMES)
+    msg.position = [s.theta, s.phi]
+    msg.velocity = [s.theta_dot, s.phi_dot]
+    msg.effort = [0.0, hip_effort]
+    return msg
+
+
+def walker_state_from_joint_state(msg: JointState) -> WalkerState:
+    """The measured state in a joint-state message; ``ValueError`` says what is wrong with it."""
+    if list(msg.name) != JOINT_NAMES:
+        raise ValueError(f"joint names {list(msg.name)}, expected {JOINT_NAMES}")
+    if len(msg.position) != 2 or len(msg.velocity) != 2:
+        raise ValueError(
+            f"{len(msg.position)} positions and {len(msg.velocity)} velocities, expected 2 and 2"
+        )
+    vals = [*msg.position, *msg.velocity]
+    if not all(math.isfinite(v) for v in vals):
+        raise ValueError(f"non-finite joint values {vals}")
+    return WalkerState(msg.position[0], msg.velocity[0], msg.position[1], msg.velocity[1])

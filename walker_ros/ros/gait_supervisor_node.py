@@ -1,0 +1,112 @@
+"""gait_supervisor_node: disturbance rejection versus gait transition (paper sec. 3.5).
+
+For each mid-stance k it takes the slope estimate after strike k - 1 and the measured strike
+angle of step k - 1 and publishes the reference gait for step k: mode (tracking,
+rejecting_disturbance, gait_transition), reference mid-stance velocity, step angle, regime and the
+reason (walker_ros.core.gait_supervisor).
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+
+from walker_msgs.msg import FootStrike, GaitReference, MidStance, SlopeEstimate
+
+from walker_ros.core.gait_supervisor import REFERENCE_MODES, GaitSupervisor, SupervisorParams
+from walker_ros.core.step_join import StepJoin
+from walker_ros.ros import qos
+from walker_ros.ros.node_base import WalkerNode, run_node
+from walker_ros.ros.params import ParamSpec
+
+
+class GaitSupervisorNode(WalkerNode):
+    """Gait supervisor node (see the module docstring)."""
+
+    PARAMS = [
+        ParamSpec(
+            "reference_mode",
+            "exact",
+            "eq21: fit of eq. 21; exact: passive fixed point of the estimated slope; fixed",
+            choices=REFERENCE_MODES,
+        ),
+        ParamSpec(
+            "theta_dot_ref_fixed",
+            0.0,
+            "reference for reference_mode fixed (0: the passive gait of the start slope)",
+            (-2.0, 0.0),
+        ),
+        ParamSpec(
+            "slope_change_threshold_rad", 0.002, "estimate change that is a transition", (1e-6, 0.3)
+        ),
+        ParamSpec(
+            "disturbance_threshold", 0.005, "|theta' - ref| that is a disturbance", (1e-6, 1.0)
+        ),
+        ParamSpec(
+            "flat_slope_threshold_rad",
+            0.0005,
+            "at or below: nominal gait with push-off",
+            (0.0, 0.3),
+        ),
+    ]
+
+    def __init__(self) -> None:
+        super().__init__("gait_supervisor")
+        p = self.p
+        fixed = p["theta_dot_ref_fixed"] if p["theta_dot_ref_fixed"] != 0.0 else math.nan
+        self.supervisor = GaitSupervisor(
+            SupervisorParams(
+                reference_mode=p["reference_mode"],
+                theta_dot_ref_fixed=fixed,
+                slope_change_threshold_rad=p["slope_change_threshold_rad"],
+                disturbance_threshold=p["disturbance_threshold"],
+                flat_slope_threshold_rad=p["flat_slope_threshold_rad"],
+            )
+        )
+        self.join = StepJoin("mid", {"estimate": -1, "strike": -1}, ("strike",))
+        self.pub = self.create_publisher(GaitReference, qos.GAIT_REFERENCE, qos.EVENTS)
+        self.subscribe(MidStance, qos.MID_STANCE, self.on_mid, qos.EVENTS)
+        self.subscribe(SlopeEstimate, qos.SLOPE_ESTIMATE, self.on_estimate, qos.EVENTS)
+        self.subscribe(FootStrike, qos.FOOT_STRIKE, self.on_strike, qos.EVENTS)
+
+    def on_mid(self, msg: MidStance) -> None:
+        if not math.isfinite(msg.theta_dot):
+            self.reject(qos.MID_STANCE, f"theta_dot {msg.theta_dot}")
+            return
+        self.process(self.join.put("mid", msg.step, msg))
+
+    def on_estimate(self, msg: SlopeEstimate) -> None:
+        if not math.isfinite(msg.slope):
+            self.reject(qos.SLOPE_ESTIMATE, f"slope {msg.slope}")
+            return
+        self.process(self.join.put("estimate", msg.step, msg))
+
+    def on_strike(self, msg: FootStrike) -> None:
+        self.process(self.join.put("strike", msg.step, msg))
+
+    def process(self, ready) -> None:
+        for k, inputs in ready:
+            mid: MidStance = inputs["mid"]
+            strike: FootStrike | None = inputs["strike"]
+            last_phi = strike.phi_before if strike is not None else None
+            ref = self.supervisor.update(k, mid.theta_dot, inputs["estimate"].slope, last_phi)
+            out = GaitReference(
+                step=k,
+                mode=ref.mode.value,
+                theta_dot_ref=ref.theta_dot_ref,
+                phi_ref=ref.phi_ref,
+                slope_ref=ref.slope_ref_rad,
+                regime=ref.regime,
+                reason=ref.reason,
+            )
+            out.header.stamp = mid.header.stamp
+            self.pub.publish(out)
+            self.counters[f"steps {ref.mode.value}"] += 1
+
+
+def main(argv: list[str] | None = None) -> int:
+    return run_node(GaitSupervisorNode, "gait_supervisor_node", argv)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,177 @@
+"""What every walker node shares: checked parameters, safe subscriptions, diagnostics, and a main
+that exits cleanly on SIGINT/SIGTERM and with status 2 and a clear message on bad configuration."""
+
+from __future__ import annotations
+
+import signal
+import sys
+import time
+from collections import Counter
+from collections.abc import Callable
+from typing import Any
+
+import rclpy
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from rclpy.clock import Clock, ClockType
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.serialization import deserialize_message
+from rclpy.signals import SignalHandlerOptions
+
+from walker_ros.ros import qos
+from walker_ros.ros.params import TIME_SCALE, ConfigError, ParamSpec, declare_all
+
+EXIT_OK = 0
+EXIT_CONFIG = 2
+
+
+class WalkerNode(Node):
+    """Base of the walker nodes. Subclasses declare ``PARAMS`` and set ``exit_code`` to stop."""
+
+    PARAMS: list[ParamSpec] = []
+    DIAGNOSTICS_PERIOD_S = 1.0
+
+    def __init__(self, name: str, namespace: str = "walker") -> None:
+        super().__init__(name, namespace=namespace)
+        self._steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self.exit_code: int | None = None
+        names = {s.name for s in self.PARAMS}
+        # The time scale is shared by the whole stack (config/walker.yaml "/**"): every node has it.
+        self.p = declare_all(self, self.PARAMS + [s for s in TIME_SCALE if s.name not in names])
+        self.rejected: Counter[str] = Counter()
+        self.counters: Counter[str] = Counter()
+        self.diag_level = DiagnosticStatus.OK
+        self.diag_message = "ok"
+        self._diag_pub = self.create_publisher(
+            DiagnosticArray, qos.DIAGNOSTICS_TOPIC, qos.DIAGNOSTICS
+        )
+        self._diag_timer = self.wall_timer(self.DIAGNOSTICS_PERIOD_S, self.publish_diagnostics)
+
+    def wall_timer(self, period_s: float, callback: Callable[[], None]):
+        """A timer on the steady clock: it runs whether or not /clock is being published (the
+        nodes use sim time for stamps, but timeouts, flushing and diagnostics are wall-clock)."""
+        return self.create_timer(period_s, callback, clock=self._steady)
+
+    # -- input --------------------------------------------------------------------------------
+    def subscribe(self, msg_type, topic: str, callback: Callable[[Any], None], profile) -> None:
+        """Subscribe to serialized bytes and deserialize here, so bytes that are not a valid
+        ``msg_type`` are rejected and counted instead of stopping the node."""
+
+        def on_bytes(data: bytes) -> None:
+            try:
+                msg = deserialize_message(data, msg_type)
+            except Exception as exc:  # any decoding failure is the sender's fault
+                self.reject(topic, f"{len(data)} bytes that do not deserialize: {exc}")
+                return
+            callback(msg)
+
+        self.create_subscription(msg_type, topic, on_bytes, profile, raw=True)
+
+    def reject(self, topic: str, why: str) -> None:
+        """Count and log (throttled) a message that cannot be used; the node carries on."""
+        self.rejected[topic] += 1
+        self.get_logger().warning(
+            f"rejected a message on {topic}: {why} ({self.rejected[topic]} rejected so far)",
+            throttle_duration_sec=2.0,
+        )
+
+    # -- diagnostics --------------------------------------------------------------------------
+    def set_status(self, level: int, message: str) -> None:
+        changed = (level, message) != (self.diag_level, self.diag_message)
+        self.diag_level, self.diag_message = level, message
+        if changed:
+            self.publish_diagnostics()
+
+    def diagnostic_values(self) -> dict[str, str]:
+        return {}
+
+    def publish_diagnostics(self) -> None:
+        values = {f"rejected {k}": str(v) for k, v in sorted(self.rejected.items())}
+        values.update({k: str(v) for k, v in sorted(self.counters.items())})
+        values.update(self.diagnostic_values())
+        status = DiagnosticStatus(
+            level=self.diag_level,
+            name=f"{self.get_namespace().rstrip('/')}/{self.get_name()}",
+            message=self.diag_message,
+            hardware_id="walker_ros",
+            values=[KeyValue(key=k, value=v) for k, v in values.items()],
+        )
+        arr = DiagnosticArray(status=[status])
+        arr.header.stamp = self.get_clock().now().to_msg()
+        self._diag_pub.publish(arr)
+
+    def on_shutdown(self) -> None:
+        """Called once after spinning ends (SIGINT, SIGTERM, or exit_code set)."""
+
+
+def run_node(factory: Callable[[], WalkerNode], prog: str, argv: list[str] | None = None) -> int:
+    """Start ROS, build the node, spin until it sets ``exit_code`` or a signal arrives.
+
+    A node class with ``DRAIN_S > 0`` (the recorder) handles SIGINT/SIGTERM itself: it keeps
+    taking queued messages for ``DRAIN_S`` seconds before it stops, so nothing already sent is
+    lost; the others stop at once through rclpy's own signal handling.
+    """
+    args = sys.argv if argv is None else argv
+    if "-h" in args[1:] or "--help" in args[1:]:
+        return _help(factory, prog)
+    drain_s = float(getattr(factory, "DRAIN_S", 0.0))
+    stop = {"signal": None}
+    try:
+        if drain_s > 0:
+            rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+
+            def on_signal(signum, _frame) -> None:
+                stop["signal"] = signum
+
+            signal.signal(signal.SIGINT, on_signal)
+            signal.signal(signal.SIGTERM, on_signal)
+        else:
+            rclpy.init(args=args)
+    except Exception as exc:  # e.g. a --params-file that is missing or not YAML
+        print(
+            f"{prog}: cannot start: {exc}\n{prog}: check the --ros-args (and that every "
+            "--params-file exists and is valid YAML)",
+            file=sys.stderr,
+        )
+        return EXIT_CONFIG
+    node: WalkerNode | None = None
+    code = EXIT_OK
+    try:
+        node = factory()
+    except ConfigError as exc:
+        print(f"{prog}: {exc}", file=sys.stderr)
+        code = EXIT_CONFIG
+    if node is not None:
+        executor = SingleThreadedExecutor()
+        executor.add_node(node)
+        wait = 0.1 if drain_s > 0 else 0.5
+        try:
+            while rclpy.ok() and node.exit_code is None and stop["signal"] is None:
+                executor.spin_once(timeout_sec=wait)
+            if stop["signal"] is not None:
+                end = time.monotonic() + drain_s
+                while time.monotonic() < end:
+                    executor.spin_once(timeout_sec=0.02)
+            code = node.exit_code if node.exit_code is not None else EXIT_OK
+        except (KeyboardInterrupt, ExternalShutdownException):
+            code = EXIT_OK if node.exit_code is None else node.exit_code
+        finally:
+            node.on_shutdown()
+            executor.shutdown()
+            node.destroy_node()
+    if rclpy.ok():
+        rclpy.shutdown()
+    return code
+
+
+def _help(factory, prog: str) -> int:
+    cls = factory if isinstance(factory, type) else None
+    doc = (cls.__doc__ or "").strip() if cls else ""
+    print(f"usage: {prog} [--ros-args --params-file FILE -p NAME:=VALUE ...]\n")
+    if doc:
+        print(doc + "\n")
+    if cls is not None:
+        print("parameters:")
+        for s in cls.PARAMS:
+            print(f"  {s.name} (default {s.default!r}; allowed {s.allowed()}): {s.description}")
+    return EXIT_OK

@@ -1,0 +1,232 @@
+"""recorder_node: every topic of the run into a rosbag2 bag (MCAP storage), exactly as received.
+
+Subscribes to each topic as it appears in the graph (raw: the serialized bytes are written
+untouched), with the QoS its publishers offer (reliable and transient-local when all of them are),
+records the offered QoS in the bag, the parameters of every node it sees (MCAP metadata records
+``parameters:<node>``) and the scenario file (attachment ``scenario.yaml``). The open chunk is
+flushed to disk every ``flush_period_s`` of wall time and every ``flush_sim_period_s`` of sim time
+(from /clock), so a kill -9 loses at most that; ``walker_bag repair`` then rebuilds the index.
+On SIGINT/SIGTERM it first takes what is still queued, then writes the summary and metadata.yaml.
+"""
+
+from __future__ import annotations
+
+import importlib
+import struct
+import sys
+import time
+from pathlib import Path
+
+from rcl_interfaces.srv import GetParameters, ListParameters
+from rclpy.parameter import parameter_value_to_python
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+from walker_ros.bag.metadata import qos_dict
+from walker_ros.bag.writer import BagWriter
+from walker_ros.ros.node_base import WalkerNode, run_node
+from walker_ros.ros.params import ConfigError, ParamSpec
+from walker_ros.ros.paths import scenario_path
+
+_REL = {ReliabilityPolicy.RELIABLE: "reliable", ReliabilityPolicy.BEST_EFFORT: "best_effort"}
+_DUR = {
+    DurabilityPolicy.TRANSIENT_LOCAL: "transient_local",
+    DurabilityPolicy.VOLATILE: "volatile",
+}
+_HIST = {HistoryPolicy.KEEP_LAST: "keep_last", HistoryPolicy.KEEP_ALL: "keep_all"}
+
+
+def msg_class(type_name: str):
+    pkg, kind, name = type_name.split("/")
+    return getattr(importlib.import_module(f"{pkg}.{kind}"), name)
+
+
+def clock_ns(cdr: bytes) -> int | None:
+    """sim time in a serialized rosgraph_msgs/Clock (4-byte CDR header, int32 sec, uint32 ns)."""
+    if len(cdr) < 12:
+        return None
+    sec, nsec = struct.unpack_from("<iI" if cdr[1] == 1 else ">iI", cdr, 4)
+    return sec * 1_000_000_000 + nsec
+
+
+class RecorderNode(WalkerNode):
+    """Recorder node (see the module docstring)."""
+
+    DRAIN_S = 0.5
+    PARAMS = [
+        ParamSpec("bag_path", "", "bag directory to create (must not exist or be empty)"),
+        ParamSpec("topics", [""], "topics to record (empty: every topic)"),
+        ParamSpec("exclude_topics", [""], "topics never recorded"),
+        ParamSpec("scenario", "", "scenario file (or shipped name) stored in the bag"),
+        ParamSpec("discovery_period_s", 0.1, "how often to look for new topics", (0.01, 60.0)),
+        ParamSpec("flush_period_s", 0.5, "flush to disk at least this often (wall)", (0.01, 60.0)),
+        ParamSpec(
+            "flush_sim_period_s", 0.5, "flush whenever /clock advanced this much", (0.01, 3600.0)
+        ),
+        ParamSpec("queue_depth", 1000, "subscription queue per topic", (1, 1_000_000)),
+        ParamSpec("record_parameters", True, "store every node's parameters in the bag"),
+    ]
+
+    def __init__(self) -> None:
+        super().__init__("recorder")
+        p = self.p
+        if not p["bag_path"]:
+            raise ConfigError("parameter 'bag_path' is empty; allowed: a directory path to create")
+        try:
+            self.bag = BagWriter(Path(p["bag_path"]))
+        except (FileExistsError, OSError) as exc:
+            raise ConfigError(f"parameter 'bag_path' = {p['bag_path']!r}: {exc}") from None
+        self.wanted = {t for t in p["topics"] if t}
+        self.excluded = {t for t in p["exclude_topics"] if t}
+        self.subs: dict[str, object] = {}
+        self.unusable: set[str] = set()
+        self.params_done: set[str] = set()
+        self.params_pending: dict[str, tuple] = {}
+        self.params_tries: dict[str, int] = {}
+        self.last_flush_sim_ns: int | None = None
+        self.last_flush_wall = time.monotonic()
+        if p["scenario"]:
+            path = scenario_path(p["scenario"])
+            try:
+                data = path.read_bytes()
+            except OSError as exc:
+                raise ConfigError(f"parameter 'scenario' = {p['scenario']!r}: {exc}") from None
+            self.bag.add_attachment("scenario.yaml", "application/yaml", data, time.time_ns())
+            self.bag.custom["scenario_file"] = str(path)
+        self.discover()
+        self.wall_timer(p["discovery_period_s"], self.discover)
+        self.wall_timer(p["flush_period_s"], self.flush_if_due)
+        self.get_logger().info(f"recording to {self.bag.dir}")
+
+    # -- topics -------------------------------------------------------------------------------
+    def discover(self) -> None:
+        for topic, types in self.get_topic_names_and_types():
+            if topic in self.subs or topic in self.unusable or topic in self.excluded:
+                continue
+            if self.wanted and topic not in self.wanted:
+                continue
+            pubs = self.get_publishers_info_by_topic(topic)
+            if not pubs:
+                continue
+            self.start_recording(topic, types[0], pubs)
+        if self.p["record_parameters"]:
+            self.fetch_parameters()
+
+    def start_recording(self, topic: str, type_name: str, pubs) -> None:
+        try:
+            cls = msg_class(type_name)
+            self.bag.add_topic(topic, type_name, [self._offered(i.qos_profile) for i in pubs])
+        except Exception as exc:  # a type this process cannot load or find the .msg of
+            self.unusable.add(topic)
+            self.get_logger().warning(f"cannot record {topic} ({type_name}): {exc}")
+            return
+        reliable = all(i.qos_profile.reliability == ReliabilityPolicy.RELIABLE for i in pubs)
+        latched = all(i.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL for i in pubs)
+        profile = QoSProfile(
+            history=HistoryPolicy.KEEP_LAST,
+            depth=self.p["queue_depth"],
+            reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
+            durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE,
+        )
+        is_clock = topic == "/clock"
+
+        def on_bytes(data: bytes, topic=topic) -> None:
+            self.bag.write(topic, time.time_ns(), data)
+            if is_clock:
+                self.on_clock(data)
+
+        self.subs[topic] = self.create_subscription(cls, topic, on_bytes, profile, raw=True)
+        self.get_logger().debug(f"recording {topic} [{type_name}]")
+
+    @staticmethod
+    def _offered(q) -> dict:
+        return qos_dict(
+            _REL.get(q.reliability, "reliable"),
+            _DUR.get(q.durability, "volatile"),
+            int(q.depth),
+            _HIST.get(q.history, "keep_last"),
+        )
+
+    # -- flushing -----------------------------------------------------------------------------
+    def on_clock(self, data: bytes) -> None:
+        ns = clock_ns(data)
+        if ns is None:
+            return
+        if self.last_flush_sim_ns is None:
+            self.last_flush_sim_ns = ns
+        elif ns - self.last_flush_sim_ns >= self.p["flush_sim_period_s"] * 1e9:
+            self.flush()
+            self.last_flush_sim_ns = ns
+
+    def flush_if_due(self) -> None:
+        if time.monotonic() - self.last_flush_wall >= self.p["flush_period_s"]:
+            self.flush()
+
+    def flush(self) -> None:
+        self.bag.flush()
+        self.last_flush_wall = time.monotonic()
+        self.counters["flushes"] += 1
+
+    # -- parameters ---------------------------------------------------------------------------
+    def fetch_parameters(self) -> None:
+        for name, ns in self.get_node_names_and_namespaces():
+            fqn = f"{ns.rstrip('/')}/{name}"
+            if fqn in self.params_done or fqn in self.params_pending or name.startswith("_"):
+                continue
+            if fqn == self.get_fully_qualified_name():
+                continue
+            tries = self.params_tries.get(fqn, 0)
+            if tries > 50:
+                continue
+            self.params_tries[fqn] = tries + 1
+            lst = self.create_client(ListParameters, f"{fqn}/list_parameters")
+            if not lst.service_is_ready():
+                self.destroy_client(lst)
+                continue
+            get = self.create_client(GetParameters, f"{fqn}/get_parameters")
+            self.params_pending[fqn] = (lst, get)
+            fut = lst.call_async(ListParameters.Request())
+            fut.add_done_callback(lambda f, fqn=fqn: self._got_names(fqn, f))
+
+    def _got_names(self, fqn: str, fut) -> None:
+        lst, get = self.params_pending[fqn]
+        names = list(fut.result().result.names) if fut.result() else []
+        fut2 = get.call_async(GetParameters.Request(names=names))
+        fut2.add_done_callback(lambda f: self._got_values(fqn, names, f))
+
+    def _got_values(self, fqn: str, names: list[str], fut) -> None:
+        lst, get = self.params_pending.pop(fqn)
+        res = fut.result()
+        if res is not None:
+            values = {
+                n: repr(parameter_value_to_python(v))
+                for n, v in zip(names, res.values, strict=False)
+            }
+            self.bag.add_metadata(f"parameters:{fqn}", values)
+            self.params_done.add(fqn)
+        self.destroy_client(lst)
+        self.destroy_client(get)
+
+    # -- end ----------------------------------------------------------------------------------
+    def diagnostic_values(self) -> dict[str, str]:
+        return {
+            "topics": str(len(self.subs)),
+            "messages": str(self.bag.message_count),
+            "bag": str(self.bag.dir),
+        }
+
+    def on_shutdown(self) -> None:
+        meta = self.bag.close()
+        counts = ", ".join(f"{t.name} {t.count}" for t in self.bag.topics.values())
+        print(
+            f"recorder: wrote {self.bag.message_count} messages on {len(self.bag.topics)} topics "
+            f"to {self.bag.dir} ({meta.name} written): {counts}",
+            flush=True,
+        )
+
+
+def main(argv: list[str] | None = None) -> int:
+    return run_node(RecorderNode, "recorder_node", argv)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,103 @@
+"""slope_estimator_node: the slope from what the robot measures at each heel strike.
+
+At a strike the slope normal bisects the legs, so the hip encoder (phi-) and the stance leg's
+angle to gravity give one measurement per step; a Kalman filter with an innovation gate fuses
+them and detects slope changes (walker_ros.core.slope_estimator). Publishes the prior at start
+(step -1, latched) and one estimate per strike.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+
+from walker_msgs.msg import FootStrike, SlopeEstimate
+
+from walker_ros.core.slope_estimator import (
+    SlopeEstimate as CoreEstimate,
+)
+from walker_ros.core.slope_estimator import (
+    SlopeEstimator,
+    SlopeEstimatorParams,
+    measurement_variance_for,
+)
+from walker_ros.ros import qos
+from walker_ros.ros.node_base import WalkerNode, run_node
+from walker_ros.ros.params import SENSOR_NOISE, ParamSpec
+
+
+class SlopeEstimatorNode(WalkerNode):
+    """Slope estimator node (see the module docstring)."""
+
+    PARAMS = [
+        ParamSpec(
+            "initial_slope_rad", 0.0, "prior slope estimate (rad, > 0 downhill)", (-0.3, 0.3)
+        ),
+        ParamSpec("initial_variance", 1e-2, "prior variance (rad^2)", (1e-14, 1.0)),
+        ParamSpec("process_variance", 1e-8, "random-walk variance per step (rad^2)", (1e-16, 1.0)),
+        ParamSpec(
+            "measurement_variance",
+            0.0,
+            "variance of one strike measurement (rad^2); 0: from sensor_noise_std_rad",
+            (0.0, 1.0),
+        ),
+        ParamSpec("gate_sigma", 4.0, "innovation gate for slope changes (std devs)", (0.5, 100.0)),
+        SENSOR_NOISE,
+    ]
+
+    def __init__(self) -> None:
+        super().__init__("slope_estimator")
+        p = self.p
+        r = p["measurement_variance"] or measurement_variance_for(p["sensor_noise_std_rad"])
+        self.estimator = SlopeEstimator(
+            SlopeEstimatorParams(
+                initial_slope_rad=p["initial_slope_rad"],
+                initial_variance=p["initial_variance"],
+                process_variance=p["process_variance"],
+                measurement_variance=r,
+                gate_sigma=p["gate_sigma"],
+            )
+        )
+        self.last_step = -1
+        self.pub = self.create_publisher(SlopeEstimate, qos.SLOPE_ESTIMATE, qos.EVENTS)
+        self.subscribe(FootStrike, qos.FOOT_STRIKE, self.on_strike, qos.EVENTS)
+        self.publish(self.estimator.estimate, None)
+
+    def publish(self, est: CoreEstimate, stamp) -> None:
+        msg = SlopeEstimate(
+            step=est.step,
+            slope=est.slope_rad,
+            variance=est.variance,
+            measurement=est.measurement_rad,
+            change_detected=est.change_detected,
+        )
+        if stamp is not None:
+            msg.header.stamp = stamp
+        self.pub.publish(msg)
+
+    def on_strike(self, msg: FootStrike) -> None:
+        if msg.step <= self.last_step and self.last_step >= 0:
+            return  # a re-delivered old event
+        vals = (msg.phi_before, msg.stance_angle_to_gravity)
+        if not all(math.isfinite(v) for v in vals) or not -math.pi < msg.phi_before < 0.0:
+            self.reject(qos.FOOT_STRIKE, f"unusable strike angles {vals}")
+            return
+        est = self.estimator.update(msg.step, msg.phi_before, msg.stance_angle_to_gravity)
+        self.last_step = msg.step
+        if est.change_detected:
+            self.get_logger().info(
+                f"slope change detected at strike {msg.step}: {est.slope_rad:.5f} rad"
+            )
+        self.publish(est, msg.header.stamp)
+
+    def diagnostic_values(self) -> dict[str, str]:
+        e = self.estimator.estimate
+        return {"slope (rad)": f"{e.slope_rad:.6f}", "variance": f"{e.variance:.3g}"}
+
+
+def main(argv: list[str] | None = None) -> int:
+    return run_node(SlopeEstimatorNode, "slope_estimator_node", argv)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,147 @@
+"""swing_controller_node: the swing trajectory and the hip torque of every control tick.
+
+For each step command it plans the swing from the measured mid-stance state to the commanded
+strike angle (walker_ros.core.swing_planner) and answers the joint state of every control tick with
+the hip torque that tracks the plan (walker_ros.core.swing_control). Each answer says which plan
+it came from and whether that step's strike had been seen; if a later message changes that (the
+step command or the strike arrives after the joint state), the tick is answered again, so in
+lockstep the simulator always applies the torque computed with what the controller must know.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+
+from sensor_msgs.msg import JointState
+from walker_msgs.msg import FootStrike, HipTorque, MidStance, StepCommand
+
+from walker_ros.core.model import WalkerState
+from walker_ros.core.step_join import StepJoin
+from walker_ros.core.swing_control import SwingController, SwingControlParams
+from walker_ros.ros import qos
+from walker_ros.ros.convert import TimeScale, walker_state_from_joint_state
+from walker_ros.ros.node_base import WalkerNode, run_node
+from walker_ros.ros.params import STEP_LIMITS, TIME_SCALE, ParamSpec, check_step_limits
+
+
+class SwingControllerNode(WalkerNode):
+    """Swing controller node (see the module docstring)."""
+
+    PARAMS = [
+        ParamSpec("kp", 400.0, "proportional gain on the hip angle error", (0.0, 1e6)),
+        ParamSpec("kd", 40.0, "derivative gain on the hip rate error", (0.0, 1e6)),
+        ParamSpec("torque_limit", 50.0, "largest |hip torque| commanded", (1e-3, 1e6)),
+        ParamSpec(
+            "exact_discretisation",
+            True,
+            "refine each tick's torque with the model so phi lands on the plan (see core docs)",
+        ),
+        *TIME_SCALE,
+        *STEP_LIMITS,
+    ]
+
+    def __init__(self) -> None:
+        super().__init__("swing_controller")
+        p = self.p
+        check_step_limits(p)
+        self.ts = TimeScale.from_params(p)
+        self.dt = self.ts.tick_dt
+        self.swing = SwingController(
+            SwingControlParams(
+                kp=p["kp"],
+                kd=p["kd"],
+                torque_limit=p["torque_limit"],
+                exact_discretisation=p["exact_discretisation"],
+            )
+        )
+        self.plan_step = -1
+        self.struck: set[int] = set()
+        self.latest: tuple[int, WalkerState, object] | None = None  # tick, state, stamp
+        self.answered: tuple[int, int, bool] | None = None  # tick, step, swing_active
+        self.join = StepJoin("command", {"mid": 0})
+        self.pub = self.create_publisher(HipTorque, qos.HIP_TORQUE, qos.CONTROL)
+        self.subscribe(StepCommand, qos.STEP_COMMAND, self.on_command, qos.EVENTS)
+        self.subscribe(MidStance, qos.MID_STANCE, self.on_mid, qos.EVENTS)
+        self.subscribe(FootStrike, qos.FOOT_STRIKE, self.on_strike, qos.EVENTS)
+        self.subscribe(JointState, qos.JOINT_STATES, self.on_joint_state, qos.CONTROL)
+
+    def on_command(self, msg: StepCommand) -> None:
+        p = self.p
+        if not (
+            math.isfinite(msg.phi_strike)
+            and p["phi_strike_min_rad"] <= msg.phi_strike <= p["phi_strike_max_rad"]
+        ):
+            self.reject(
+                qos.STEP_COMMAND,
+                f"phi_strike {msg.phi_strike} outside [{p['phi_strike_min_rad']}, "
+                f"{p['phi_strike_max_rad']}] rad",
+            )
+            return
+        self.plan_ready(self.join.put("command", msg.step, msg))
+
+    def on_mid(self, msg: MidStance) -> None:
+        if not all(math.isfinite(v) for v in (msg.time, msg.phi, msg.phi_dot, msg.theta_dot)):
+            self.reject(qos.MID_STANCE, "non-finite fields")
+            return
+        self.plan_ready(self.join.put("mid", msg.step, msg))
+
+    def plan_ready(self, ready) -> None:
+        for k, inputs in ready:
+            cmd: StepCommand = inputs["command"]
+            mid: MidStance = inputs["mid"]
+            self.swing.plan_step(
+                k, cmd.phi_strike, cmd.theta_dot_mid, cmd.slope_est, mid.time, mid.phi, mid.phi_dot
+            )
+            self.plan_step = k
+            self.reanswer()
+
+    def on_strike(self, msg: FootStrike) -> None:
+        self.struck.add(msg.step)
+        if len(self.struck) > 64:
+            self.struck.discard(min(self.struck))
+        if msg.step == self.plan_step:
+            self.swing.on_strike()
+            self.reanswer()
+
+    def on_joint_state(self, msg: JointState) -> None:
+        try:
+            state = walker_state_from_joint_state(msg)
+        except ValueError as exc:
+            self.reject(qos.JOINT_STATES, str(exc))
+            return
+        tick = self.ts.tick_of_stamp(msg.header.stamp)
+        self.latest = (tick, state, msg.header.stamp)
+        self.answer()
+
+    def tags(self) -> tuple[int, bool]:
+        return self.plan_step, self.plan_step >= 0 and self.plan_step not in self.struck
+
+    def reanswer(self) -> None:
+        if self.latest is None or self.answered is None:
+            return
+        tick = self.latest[0]
+        if tick * self.dt < self.swing.t_mid:
+            return  # a tick from before this plan's mid-stance: nothing to redo
+        if self.answered == (tick, *self.tags()):
+            return
+        self.counters["ticks answered again"] += 1
+        self.answer()
+
+    def answer(self) -> None:
+        assert self.latest is not None
+        tick, state, stamp = self.latest
+        step, active = self.tags()
+        effort = self.swing.torque(tick * self.dt, self.dt, state) if active else 0.0
+        out = HipTorque(tick=tick, step=step, swing_active=active, effort=effort)
+        out.header.stamp = stamp
+        self.pub.publish(out)
+        self.answered = (tick, step, active)
+
+
+def main(argv: list[str] | None = None) -> int:
+    return run_node(SwingControllerNode, "swing_controller_node", argv)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
