@@ -3,10 +3,10 @@
 Topics are not ordered with respect to each other, so a node that needs, for mid-stance k, the
 slope estimate after strike k - 1 and the reference for step k must wait until all of them are
 there. ``StepJoin`` keeps the latest few values of each input by step and hands over step k, in
-increasing order and once, as soon as its inputs are complete. A step still incomplete when a later one is complete
-is dropped (its inputs were lost, e.g. before a restart); in lockstep this never happens. An input with offset -1 at step 0
-(before the first strike) is ``None`` unless a value for step -1 (e.g. the estimator's prior) was
-given.
+increasing order and once, as soon as its inputs are complete. A step still incomplete when a
+later one is complete is dropped (its inputs were lost, e.g. before a restart); in lockstep this
+never happens. An input with offset -1 at step 0 (before the first strike) is ``None`` unless a
+value for step -1 (e.g. the estimator's prior) was given.
 """
 
 from __future__ import annotations

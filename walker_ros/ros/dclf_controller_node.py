@@ -26,7 +26,7 @@ from walker_ros.ros.params import STEP_LIMITS, ParamSpec, check_step_limits
 class DclfControllerNode(WalkerNode):
     """DCLF controller node (see the module docstring)."""
 
-    PARAMS = [
+    PARAMS = (
         ParamSpec(
             "lambda",
             0.5,
@@ -36,7 +36,7 @@ class DclfControllerNode(WalkerNode):
         ),
         *STEP_LIMITS,
         ParamSpec("flat_slope_threshold_rad", 0.0005, "at or below: push-off regime", (0.0, 0.3)),
-    ]
+    )
 
     def __init__(self) -> None:
         super().__init__("dclf_controller")

@@ -23,7 +23,7 @@ from walker_ros.ros.params import ParamSpec
 class GaitSupervisorNode(WalkerNode):
     """Gait supervisor node (see the module docstring)."""
 
-    PARAMS = [
+    PARAMS = (
         ParamSpec(
             "reference_mode",
             "exact",
@@ -45,10 +45,10 @@ class GaitSupervisorNode(WalkerNode):
         ParamSpec(
             "flat_slope_threshold_rad",
             0.0005,
-            "at or below: nominal gait with push-off",
+            "at or below: nominal gait, push-off",
             (0.0, 0.3),
         ),
-    ]
+    )
 
     def __init__(self) -> None:
         super().__init__("gait_supervisor")

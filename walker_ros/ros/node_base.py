@@ -28,7 +28,7 @@ EXIT_CONFIG = 2
 class WalkerNode(Node):
     """Base of the walker nodes. Subclasses declare ``PARAMS`` and set ``exit_code`` to stop."""
 
-    PARAMS: list[ParamSpec] = []
+    PARAMS: tuple[ParamSpec, ...] = ()
     DIAGNOSTICS_PERIOD_S = 1.0
 
     def __init__(self, name: str, namespace: str = "walker") -> None:
@@ -37,7 +37,7 @@ class WalkerNode(Node):
         self.exit_code: int | None = None
         names = {s.name for s in self.PARAMS}
         # The time scale is shared by the whole stack (config/walker.yaml "/**"): every node has it.
-        self.p = declare_all(self, self.PARAMS + [s for s in TIME_SCALE if s.name not in names])
+        self.p = declare_all(self, [*self.PARAMS, *(s for s in TIME_SCALE if s.name not in names)])
         self.rejected: Counter[str] = Counter()
         self.counters: Counter[str] = Counter()
         self.diag_level = DiagnosticStatus.OK

@@ -165,13 +165,13 @@ SENSOR_NOISE = ParamSpec(
 PHI_MIN = ParamSpec(
     "phi_strike_min_rad",
     -1.0,
-    "longest allowed step: most negative hip angle at strike",
+    "longest step: most negative hip angle at strike",
     (-1.5, -0.01),
 )
 PHI_MAX = ParamSpec(
     "phi_strike_max_rad",
     -0.05,
-    "shortest allowed step: least negative hip angle at strike",
+    "shortest step: least negative hip angle at strike",
     (-1.5, -0.01),
 )
 PUSH_OFF_MAX = ParamSpec("push_off_max", 0.6, "largest push-off impulse (M sqrt(g l))", (0.0, 2.0))

@@ -52,7 +52,7 @@ class RecorderNode(WalkerNode):
     """Recorder node (see the module docstring)."""
 
     DRAIN_S = 0.5
-    PARAMS = [
+    PARAMS = (
         ParamSpec("bag_path", "", "bag directory to create (must not exist or be empty)"),
         ParamSpec("topics", [""], "topics to record (empty: every topic)"),
         ParamSpec("exclude_topics", [""], "topics never recorded"),
@@ -64,7 +64,7 @@ class RecorderNode(WalkerNode):
         ),
         ParamSpec("queue_depth", 1000, "subscription queue per topic", (1, 1_000_000)),
         ParamSpec("record_parameters", True, "store every node's parameters in the bag"),
-    ]
+    )
 
     def __init__(self) -> None:
         super().__init__("recorder")
@@ -188,7 +188,7 @@ class RecorderNode(WalkerNode):
             fut.add_done_callback(lambda f, fqn=fqn: self._got_names(fqn, f))
 
     def _got_names(self, fqn: str, fut) -> None:
-        lst, get = self.params_pending[fqn]
+        _, get = self.params_pending[fqn]
         names = list(fut.result().result.names) if fut.result() else []
         fut2 = get.call_async(GetParameters.Request(names=names))
         fut2.add_done_callback(lambda f: self._got_values(fqn, names, f))

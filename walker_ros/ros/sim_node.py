@@ -57,7 +57,7 @@ EXIT_FELL = 3
 class SimNode(WalkerNode):
     """The simulator node (see the module docstring)."""
 
-    PARAMS = [
+    PARAMS = (
         ParamSpec(
             "scenario",
             "paper_2_changing_slope",
@@ -100,7 +100,7 @@ class SimNode(WalkerNode):
         ),
         ParamSpec("start_timeout_s", 60.0, "give up if the graph is not up by then", (0.1, 3600.0)),
         ParamSpec("exit_when_done", True, "exit after the last step (status 0, 3 if it fell)"),
-    ]
+    )
 
     def __init__(self) -> None:
         super().__init__("sim")

@@ -29,10 +29,8 @@ from walker_ros.ros.params import SENSOR_NOISE, ParamSpec
 class SlopeEstimatorNode(WalkerNode):
     """Slope estimator node (see the module docstring)."""
 
-    PARAMS = [
-        ParamSpec(
-            "initial_slope_rad", 0.0, "prior slope estimate (rad, > 0 downhill)", (-0.3, 0.3)
-        ),
+    PARAMS = (
+        ParamSpec("initial_slope_rad", 0.0, "prior slope (rad, > 0 downhill)", (-0.3, 0.3)),
         ParamSpec("initial_variance", 1e-2, "prior variance (rad^2)", (1e-14, 1.0)),
         ParamSpec("process_variance", 1e-8, "random-walk variance per step (rad^2)", (1e-16, 1.0)),
         ParamSpec(
@@ -43,7 +41,7 @@ class SlopeEstimatorNode(WalkerNode):
         ),
         ParamSpec("gate_sigma", 4.0, "innovation gate for slope changes (std devs)", (0.5, 100.0)),
         SENSOR_NOISE,
-    ]
+    )
 
     def __init__(self) -> None:
         super().__init__("slope_estimator")

@@ -28,7 +28,7 @@ from walker_ros.ros.params import STEP_LIMITS, TIME_SCALE, ParamSpec, check_step
 class SwingControllerNode(WalkerNode):
     """Swing controller node (see the module docstring)."""
 
-    PARAMS = [
+    PARAMS = (
         ParamSpec("kp", 400.0, "proportional gain on the hip angle error", (0.0, 1e6)),
         ParamSpec("kd", 40.0, "derivative gain on the hip rate error", (0.0, 1e6)),
         ParamSpec("torque_limit", 50.0, "largest |hip torque| commanded", (1e-3, 1e6)),
@@ -39,7 +39,7 @@ class SwingControllerNode(WalkerNode):
         ),
         *TIME_SCALE,
         *STEP_LIMITS,
-    ]
+    )
 
     def __init__(self) -> None:
         super().__init__("swing_controller")
