@@ -17,6 +17,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--impulse", type=float, required=True, help="push > 0, pull < 0 (M sqrt(g l))")
     p.add_argument("--at-step", type=int, help="apply at the mid-stance of this step")
     p.add_argument("--topic", default="/walker/disturbance", help="disturbance topic")
+    p.add_argument("--node", default="sim", help="name of the simulator node")
     p.add_argument("--timeout", type=float, default=30.0, help="seconds to wait for the simulator")
     args, ros_args = p.parse_known_args(argv)
     if not math.isfinite(args.impulse):
@@ -35,7 +36,16 @@ def main(argv: list[str] | None = None) -> int:
     try:
         pub = node.create_publisher(Disturbance, args.topic, qos.DISTURBANCE)
         deadline = time.monotonic() + args.timeout
-        while pub.get_subscription_count() == 0:
+
+        def sim_matched() -> bool:
+            # The simulator must be among the subscribers, and every known subscriber matched
+            # (the recorder subscribes too; a push matched only to it would be lost to the sim).
+            subs = node.get_subscriptions_info_by_topic(args.topic)
+            if not any(i.node_name == args.node for i in subs):
+                return False
+            return pub.get_subscription_count() >= len(subs)
+
+        while not sim_matched():
             if time.monotonic() > deadline:
                 print(
                     f"walker_push: nobody subscribes to {args.topic} after {args.timeout} s; is "

@@ -180,17 +180,19 @@ def run_scenario(
                     sim.push_off = cmd.push_off
                     swing.on_step_command(cmd, ev, meas.phi, meas.phi_dot)
             elif isinstance(rep, StrikeReport):
-                ev = rep.event
+                strike = rep.event
                 swing.on_strike()
-                estimator.update(ev.step, rep.phi_measured, rep.stance_angle_to_gravity_measured)
+                estimator.update(
+                    strike.step, rep.phi_measured, rep.stance_angle_to_gravity_measured
+                )
                 last_phi = rep.phi_measured
                 row = rows[-1]
-                row.phi_strike = ev.before.phi
-                row.push_off = ev.push_off
-                row.push_off_work = push_off_work(ev.push_off)
-                row.step_length = step_length(ev.before.phi)
-                row.min_foot_clearance = ev.min_foot_clearance
-                row.strike_time = ev.time
+                row.phi_strike = strike.before.phi
+                row.push_off = strike.push_off
+                row.push_off_work = push_off_work(strike.push_off)
+                row.step_length = step_length(strike.before.phi)
+                row.min_foot_clearance = strike.min_foot_clearance
+                row.strike_time = strike.time
             elif isinstance(rep, FallEvent):
                 fell, fall_reason = True, rep.reason.value
                 if rows:
