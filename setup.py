@@ -10,6 +10,8 @@ EXECUTABLES = {
     "walker_gait": "walker_ros.cli.gait:main",
     "walker_sim": "walker_ros.cli.sim:main",
     "walker_push": "walker_ros.cli.push:main",
+    "walker_bag": "walker_ros.cli.bag:main",
+    "walker_analyze": "walker_ros.cli.analyze:main",
     "walker_stack_params": "walker_ros.cli.stack_params:main",
     "sim_node": "walker_ros.ros.sim_node:main",
     "slope_estimator_node": "walker_ros.ros.slope_estimator_node:main",

@@ -12,8 +12,10 @@
 # is left behind.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-# shellcheck source=env.sh
-source "$ROOT/scripts/env.sh"
+if [[ -d "$ROOT/.venv" ]]; then  # the PyPI set-up of `make setup`; on a full ROS 2 install,
+  # shellcheck source=env.sh    # source your workspace's install/setup.bash before this script
+  source "$ROOT/scripts/env.sh"
+fi
 
 usage() { sed -n '2,12p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; }
 SCENARIO="" BAG="" STEPS="" MODE=""

@@ -18,9 +18,22 @@ from walker_ros.core.closed_loop import (
 )
 from walker_ros.core.scenario import ScenarioError, load_scenario
 
+TICK_COLUMNS = ["tick", "time", "theta", "theta_dot", "phi", "phi_dot", "tau"]
 
-def write_run(result: RunResult, out: Path) -> None:
+
+def write_run(
+    result: RunResult, out: Path, ticks: list[tuple] | None = None, scenario_text: str | None = None
+) -> None:
+    """steps.csv and summary.json; with ``ticks`` also ticks.csv (one row per control tick:
+    tick, time, theta, theta_dot, phi, phi_dot, tau), and the scenario as scenario.yaml."""
     out.mkdir(parents=True, exist_ok=True)
+    if ticks is not None:
+        with (out / "ticks.csv").open("w", newline="") as f:
+            w = csv.writer(f)
+            w.writerow(TICK_COLUMNS)
+            w.writerows((n, repr(t), *map(repr, s), repr(tau)) for n, t, s, tau in ticks)
+    if scenario_text is not None:
+        (out / "scenario.yaml").write_text(scenario_text)
     with (out / "steps.csv").open("w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=CSV_COLUMNS)
         w.writeheader()
@@ -53,11 +66,21 @@ def main(argv: list[str] | None = None) -> int:
         if not args.quiet and sys.stderr.isatty():
             print(f"\rwalker_sim: step {step}/{total}", end="", file=sys.stderr, flush=True)
 
-    result = run_scenario(scn, LoopConfig(), progress)
+    ticks: list[tuple] = []
+    result = run_scenario(
+        scn, LoopConfig(), progress, lambda n, t, s, tau: ticks.append((n, t, s, tau))
+    )
     if not args.quiet and sys.stderr.isatty():
         print(file=sys.stderr)
     out = Path(args.out)
-    write_run(result, out)
+    text = Path(args.scenario).read_text()
+    if args.steps is not None or args.lambda_ is not None or args.passive:
+        import yaml
+
+        data = yaml.safe_load(text)
+        data["steps"], data["lambda"], data["control"] = scn.steps, scn.lambda_, scn.control
+        text = yaml.safe_dump(data, sort_keys=False)
+    write_run(result, out, ticks, text)
     s = result.summary
     conv = s["steps_to_converge"]
     print(
@@ -66,7 +89,7 @@ def main(argv: list[str] | None = None) -> int:
         f"converged (|error| < {s['converge_tolerance']}) after "
         f"{conv if conv is not None else 'never'} steps, CoT {s['cost_of_transport']:.5f}"
     )
-    print(f"walker_sim: wrote {out / 'steps.csv'} and {out / 'summary.json'}")
+    print(f"walker_sim: wrote {out / 'steps.csv'}, {out / 'summary.json'} and ticks.csv")
     return 1 if result.fell else 0
 
 

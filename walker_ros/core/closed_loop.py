@@ -22,6 +22,7 @@ from walker_ros.core.energy import cost_of_transport, push_off_work
 from walker_ros.core.gait_supervisor import GaitReference, GaitSupervisor, SupervisorParams
 from walker_ros.core.hybrid_sim import FallEvent, WalkerSimulator
 from walker_ros.core.initial_state import mid_stance_swing_state
+from walker_ros.core.model import WalkerState
 from walker_ros.core.scenario import Scenario
 from walker_ros.core.sensors import SensorModel
 from walker_ros.core.sim_runner import MidStanceReport, SimRunner, StrikeReport
@@ -113,8 +114,11 @@ def run_scenario(
     scn: Scenario,
     cfg: LoopConfig | None = None,
     progress: Callable[[int, int], None] | None = None,
+    on_tick: Callable[[int, float, WalkerState, float], None] | None = None,
 ) -> RunResult:
-    """Walk ``scn`` in process; one ``StepRecord`` per mid-stance (0 .. steps)."""
+    """Walk ``scn`` in process; one ``StepRecord`` per mid-stance (0 .. steps).
+
+    ``on_tick(tick, time, state, tau)`` sees the exact state at each tick start and its torque."""
     from dataclasses import replace
 
     cfg = cfg or LoopConfig()
@@ -203,6 +207,8 @@ def run_scenario(
         req = runner.tick_due()
         if req is not None:  # a new tick starts: measure, then ask the swing controller
             tau = 0.0 if passive else swing.torque(req.time, cfg.tick, req.measured)
+            if on_tick is not None:
+                on_tick(req.tick, req.time, sim.state, tau)
         reports = runner.advance(tau)
 
     return RunResult(scn, rows, fell, fall_reason, summarize(scn, rows, fell, fall_reason, cfg))

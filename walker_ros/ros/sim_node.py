@@ -333,6 +333,7 @@ class SimNode(WalkerNode):
             phi_dot=m.phi_dot,
             impulse_applied=ev.impulse_applied,
             theta_dot_true=ev.state.theta_dot,
+            hip_work_last_step=self.runner.sim.last_step_hip_work,
         )
         msg.header.stamp = stamp
         self.pub_terrain.publish(self._terrain(stamp, ev.step, ev.slope_rad))

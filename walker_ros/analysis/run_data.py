@@ -1,0 +1,259 @@
+"""One run, whatever recorded it: the per-step table of ``walker_sim`` and per-tick samples.
+
+``load_run`` takes a bag directory of the node stack (or its .mcap file) or an output directory of
+``walker_sim`` and returns the same ``StepRecord`` rows for both: a stack bag is turned into rows
+from its mid-stance, strike, reference, command, estimate, terrain and fall messages, exactly as
+``closed_loop.run_scenario`` fills them. A bag that was cut short is read up to where it ends,
+with a warning.
+"""
+
+from __future__ import annotations
+
+import ast
+import csv
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field, fields
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from walker_ros.bag.reader import Decoders, ScanResult, scan
+from walker_ros.cli.sim import TICK_COLUMNS
+from walker_ros.core.closed_loop import CSV_COLUMNS, LoopConfig, StepRecord, summarize
+from walker_ros.core.dclf import lyapunov
+from walker_ros.core.energy import push_off_work
+from walker_ros.core.scenario import Scenario, ScenarioError, parse_scenario
+from walker_ros.core.step_map import step_length
+
+
+
+@dataclass
+class Ticks:
+    """Per-tick samples (dimensionless time; angles in rad; tau applied over the tick)."""
+
+    tick: np.ndarray
+    time: np.ndarray
+    theta: np.ndarray
+    theta_dot: np.ndarray
+    phi: np.ndarray
+    phi_dot: np.ndarray
+    tau: np.ndarray
+
+    def __len__(self) -> int:
+        return len(self.tick)
+
+
+@dataclass
+class RunData:
+    source: Path
+    kind: str  # "bag" or "walker_sim"
+    rows: list[StepRecord]
+    ticks: Ticks | None
+    scenario: Scenario | None
+    summary: dict
+    lambda_: float
+    control_rate_hz: float = 200.0
+    warnings: list[str] = field(default_factory=list)
+
+    @property
+    def name(self) -> str:
+        return self.scenario.name if self.scenario is not None else self.source.name
+
+
+class RunDataError(ValueError):
+    """The path is neither a walker bag nor a walker_sim output directory."""
+
+
+def load_run(path: Path, progress: Callable[[str], None] | None = None) -> RunData:
+    path = Path(path)
+    if path.is_dir() and (path / "steps.csv").exists():
+        return _load_sim_dir(path)
+    if path.suffix == ".mcap" or (path.is_dir() and any(path.glob("*.mcap"))):
+        return _load_bag(path, progress)
+    raise RunDataError(
+        f"{path}: not a bag (directory with an .mcap file) nor a walker_sim output "
+        "(directory with steps.csv)"
+    )
+
+
+# -- walker_sim output --------------------------------------------------------------------------
+def _parse_cell(name: str, text: str, ftype) -> object:
+    if ftype in (float, "float"):
+        return float(text)
+    if ftype in (int, "int"):
+        return int(text)
+    if ftype in (bool, "bool"):
+        return text == "True"
+    return text
+
+
+def read_steps_csv(path: Path) -> list[StepRecord]:
+    types = {f.name: f.type for f in fields(StepRecord)}
+    rows = []
+    with path.open(newline="") as f:
+        for d in csv.DictReader(f):
+            rows.append(StepRecord(**{k: _parse_cell(k, d[k], types[k]) for k in CSV_COLUMNS}))
+    return rows
+
+
+def _load_sim_dir(path: Path) -> RunData:
+    import json
+
+    rows = read_steps_csv(path / "steps.csv")
+    summary = json.loads((path / "summary.json").read_text())
+    ticks = None
+    if (path / "ticks.csv").exists():
+        data = np.loadtxt(path / "ticks.csv", delimiter=",", skiprows=1, ndmin=2)
+        ticks = Ticks(*(data[:, i] for i in range(len(TICK_COLUMNS))))
+    scn = None
+    if (path / "scenario.yaml").exists():
+        try:
+            scn = parse_scenario(yaml.safe_load((path / "scenario.yaml").read_text()))
+        except ScenarioError:
+            scn = None
+    return RunData(
+        path,
+        "walker_sim",
+        rows,
+        ticks,
+        scn,
+        summary,
+        float(summary.get("lambda", math.nan)),
+        float(summary.get("control_rate_hz", 200.0)),
+    )
+
+
+# -- bags ---------------------------------------------------------------------------------------
+def _params(meta: dict[str, dict[str, str]], node: str) -> dict[str, object]:
+    out: dict[str, object] = {}
+    for k, v in meta.get(f"parameters:/walker/{node}", {}).items():
+        try:
+            out[k] = ast.literal_eval(v)
+        except (ValueError, SyntaxError):
+            out[k] = v
+    return out
+
+
+WANTED = {
+    "/walker/mid_stance", "/walker/foot_strike", "/walker/fall", "/walker/terrain",
+    "/walker/gait_reference", "/walker/step_command", "/walker/slope_estimate",
+    "/walker/joint_states",
+}  # fmt: skip
+
+
+def _load_bag(path: Path, progress: Callable[[str], None] | None) -> RunData:
+    res = ScanResult()
+    dec: Decoders | None = None
+    by_topic: dict[str, list] = {t: [] for t in WANTED}
+    js_rows: list[tuple] = []
+    n = 0
+    for ch, msg in scan(path, res):
+        n += 1
+        if progress is not None and n % 50000 == 0:
+            progress(f"read {n} messages")
+        if ch.topic not in WANTED:
+            continue
+        if dec is None:
+            dec = Decoders(res)
+        m = dec.decode(ch, msg.data)
+        if ch.topic == "/walker/joint_states":
+            st = m.header.stamp
+            js_rows.append((st.sec * 1_000_000_000 + st.nanosec, *m.position, *m.velocity,
+                            m.effort[1] if len(m.effort) > 1 else 0.0))  # fmt: skip
+        else:
+            by_topic[ch.topic].append(m)
+    warnings = []
+    if not res.complete:
+        warnings.append(
+            f"the bag is incomplete ({res.problem}); analysed the {res.message_count} messages "
+            "before the cut"
+        )
+    sim_p = _params(res.metadata, "sim")
+    dclf_p = _params(res.metadata, "dclf_controller")
+    scn = None
+    if "scenario.yaml" in res.attachments:
+        try:
+            scn = parse_scenario(yaml.safe_load(res.attachments["scenario.yaml"]))
+            if sim_p.get("steps"):
+                scn = scn.with_overrides(steps=int(sim_p["steps"]))  # type: ignore[arg-type]
+        except ScenarioError as exc:
+            warnings.append(f"the bag's scenario cannot be parsed: {exc}")
+    rate = float(sim_p.get("control_rate_hz", 200.0))  # type: ignore[arg-type]
+    lam = float(dclf_p.get("lambda", scn.lambda_ if scn else math.nan))  # type: ignore[arg-type]
+    rows = rows_from_messages(by_topic)
+    fell = any(r.fell for r in rows)
+    reason = next((r.fall_reason for r in rows if r.fell), "")
+    cfg = LoopConfig(control_rate_hz=rate)
+    if scn is not None:
+        summary = summarize(scn, rows, fell, reason, cfg)
+        summary["lambda"] = lam
+    else:
+        summary = {"steps_walked": sum(1 for r in rows if not math.isnan(r.step_length))}
+    ticks = _ticks_from_joint_states(js_rows, rate, float(sim_p.get("leg_length_m", 1.0)),
+                                     float(sim_p.get("gravity_m_s2", 9.81)))  # fmt: skip
+    return RunData(Path(path), "bag", rows, ticks, scn, summary, lam, rate, warnings)
+
+
+def _ticks_from_joint_states(js_rows: list[tuple], rate: float, leg: float, g: float) -> Ticks:
+    if not js_rows:
+        z = np.zeros(0)
+        return Ticks(z, z, z, z, z, z, z)
+    a = np.array(js_rows, dtype=float)
+    tick = np.rint(a[:, 0] * rate / 1e9)
+    dt = math.sqrt(g / leg) / rate
+    tau = np.append(a[1:, 5], 0.0)  # each joint state carries the torque of the tick before it
+    return Ticks(tick, tick * dt, a[:, 1], a[:, 3], a[:, 2], a[:, 4], tau)
+
+
+def rows_from_messages(t: dict[str, list]) -> list[StepRecord]:
+    """The steps.csv rows of a stack run, filled as ``closed_loop.run_scenario`` fills them."""
+    mids = {m.step: m for m in t["/walker/mid_stance"]}
+    strikes = {m.step: m for m in t["/walker/foot_strike"]}
+    refs = {m.step: m for m in t["/walker/gait_reference"]}
+    cmds = {m.step: m for m in t["/walker/step_command"]}
+    ests = {m.step: m for m in t["/walker/slope_estimate"]}
+    terrain = {m.step: m.slope for m in t["/walker/terrain"]}
+    falls = list(t["/walker/fall"])
+    fall_step = falls[0].step if falls else None
+    rows: list[StepRecord] = []
+    steps = sorted(mids)
+    last = steps[-1] if steps else -1
+    for k in steps:
+        mid = mids[k]
+        ref = refs.get(k)
+        est = ests.get(k - 1)
+        td_ref = ref.theta_dot_ref if ref is not None else math.nan
+        row = StepRecord(
+            step=k,
+            time=mid.time,
+            slope_true=terrain.get(k, math.nan),
+            slope_est=est.slope if est is not None else math.nan,
+            theta_dot_mid=mid.theta_dot_true,
+            theta_dot_ref=td_ref,
+            v_k=lyapunov(mid.theta_dot_true, td_ref),
+            mode=ref.mode if ref is not None else "",
+            regime=ref.regime if ref is not None else "",
+            impulse=mid.impulse_applied,
+        )
+        if rows:
+            rows[-1].hip_work = mid.hip_work_last_step
+        cmd = cmds.get(k)
+        stepped = k < last or fall_step == k  # the run's last mid-stance gets no step
+        if cmd is not None and stepped:
+            row.phi_command = cmd.phi_strike
+            row.v_next_predicted = cmd.v_next_predicted
+            row.saturated = bool(cmd.saturated)
+        s = strikes.get(k)
+        if s is not None:
+            row.phi_strike = s.phi_before_true
+            row.push_off = s.push_off
+            row.push_off_work = push_off_work(s.push_off)
+            row.step_length = step_length(s.phi_before_true)
+            row.min_foot_clearance = s.min_foot_clearance
+            row.strike_time = s.time
+        if fall_step == k:
+            row.fell, row.fall_reason = True, falls[0].reason
+        rows.append(row)
+    return rows
