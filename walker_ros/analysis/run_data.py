@@ -28,7 +28,6 @@ from walker_ros.core.scenario import Scenario, ScenarioError, parse_scenario
 from walker_ros.core.step_map import step_length
 
 
-
 @dataclass
 class Ticks:
     """Per-tick samples (dimensionless time; angles in rad; tau applied over the tick)."""

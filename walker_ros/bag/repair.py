@@ -80,7 +80,9 @@ def repair(bag_dir: Path) -> RepairReport:
     n = sum(1 for _ in scan(tmp, check))
     if n != res.message_count or not check.complete:
         tmp.unlink()
-        raise RuntimeError(f"repaired file holds {n} of {res.message_count} messages; kept the original")
+        raise RuntimeError(
+            f"repaired file holds {n} of {res.message_count} messages; kept the original"
+        )
     os.replace(tmp, src)
     custom = {}
     meta_path = bag_dir / "metadata.yaml"

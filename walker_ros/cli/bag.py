@@ -1,8 +1,8 @@
 """walker_bag: look at and repair walker bags (rosbag2 directories with one MCAP file).
 
-  walker_bag info DIR      topics, types, counts, whether the file is complete
-  walker_bag repair DIR    after a kill -9 of the recorder: rebuild the MCAP summary/index and
-                           metadata.yaml from every message on disk (nothing is dropped)
+walker_bag info DIR      topics, types, counts, whether the file is complete
+walker_bag repair DIR    after a kill -9 of the recorder: rebuild the MCAP summary/index and
+                         metadata.yaml from every message on disk (nothing is dropped)
 """
 
 from __future__ import annotations
@@ -30,8 +30,10 @@ def main(argv: list[str] | None = None) -> int:
             res = ScanResult()
             counts: Counter[str] = Counter(ch.topic for ch, _ in scan(bag, res))
             types = {c.topic: res.schemas[c.schema_id].name for c in res.channels.values()}
-            print(f"{bag}: {res.message_count} messages, {len(types)} topics, "
-                  f"{'complete' if res.complete else 'INCOMPLETE: ' + res.problem}")
+            print(
+                f"{bag}: {res.message_count} messages, {len(types)} topics, "
+                f"{'complete' if res.complete else 'INCOMPLETE: ' + res.problem}"
+            )
             for topic in sorted(types):
                 print(f"  {topic:32s} {types[topic]:40s} {counts[topic]:>9d}")
             if not res.complete:
@@ -42,8 +44,10 @@ def main(argv: list[str] | None = None) -> int:
         print(f"walker_bag: {exc}", file=sys.stderr)
         return 1
     state = "was complete" if rep.was_complete else f"was incomplete ({rep.problem})"
-    print(f"walker_bag: {bag}: {rep.messages} messages on {rep.topics} topics kept; the file "
-          f"{state}; rewrote {rep.mcap.name} and metadata.yaml")
+    print(
+        f"walker_bag: {bag}: {rep.messages} messages on {rep.topics} topics kept; the file "
+        f"{state}; rewrote {rep.mcap.name} and metadata.yaml"
+    )
     return 0
 
 

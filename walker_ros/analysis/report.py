@@ -1,0 +1,104 @@
+"""Everything ``walker_analyze`` writes for one run: steps.csv, summary.json, figures, report.md."""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Callable
+from pathlib import Path
+
+from walker_ros.analysis import plots
+from walker_ros.analysis.run_data import RunData
+from walker_ros.cli.sim import write_run
+from walker_ros.core.closed_loop import RunResult
+
+
+def _fmt(v) -> str:
+    if isinstance(v, float):
+        return "n/a" if math.isnan(v) else f"{v:.6g}"
+    return "n/a" if v is None else str(v)
+
+
+def analyze(run: RunData, out: Path, gif: bool = True,
+            progress: Callable[[str], None] | None = None) -> dict[str, Path]:  # fmt: skip
+    out.mkdir(parents=True, exist_ok=True)
+    say = progress or (lambda _m: None)
+    result = RunResult(run.scenario, run.rows, any(r.fell for r in run.rows),  # type: ignore[arg-type]
+                       next((r.fall_reason for r in run.rows if r.fell), ""), run.summary)  # fmt: skip
+    write_run(result, out)
+    summary = dict(run.summary)
+    summary["source"] = str(run.source)
+    summary["source_kind"] = run.kind
+    summary["warnings"] = run.warnings
+    (out / "summary.json").write_text(
+        json.dumps(
+            {
+                k: (None if isinstance(v, float) and math.isnan(v) else v)
+                for k, v in summary.items()
+            },
+            indent=2,
+        )
+        + "\n"  # fmt: skip
+    )
+    files: dict[str, Path] = {"steps": out / "steps.csv", "summary": out / "summary.json"}
+    say("plotting velocity and V_k")
+    files["velocity"] = plots.velocity_figure(run, out)
+    say("plotting step angles and slope estimate")
+    files["steps_plot"] = plots.steps_figure(run, out)
+    say("plotting foot clearance")
+    files["clearance"] = plots.clearance_figure(run, out)
+    say("plotting energy")
+    files["energy"], segments = plots.energy_figure(run, out)
+    say("drawing the walk")
+    files["walk"] = plots.walk_figure(run, out)
+    if gif:
+        anim = plots.walk_animation(run, out, progress=say)
+        if anim is not None:
+            files["walk_gif"] = anim
+    files["report"] = write_report(run, out, files, segments)
+    return files
+
+
+def write_report(run: RunData, out: Path, files: dict[str, Path], segments: list[dict]) -> Path:
+    s = run.summary
+    lines = [f"# Run report: {run.name}", ""]
+    lines.append(f"Source: `{run.source}` ({run.kind}).")
+    for w in run.warnings:
+        lines.append(f"\n**Warning:** {w}")
+    fell = [r for r in run.rows if r.fell]
+    if fell:
+        lines.append(f"\n**The walker fell** at step {fell[0].step}: {fell[0].fall_reason}.")
+    lines += ["", "| quantity | value |", "| --- | --- |"]
+    keys = [
+        ("steps walked", "steps_walked"), ("lambda", "lambda"), ("fell", "fell"),
+        ("steps to converge (|error| < tol after the first disturbance)", "steps_to_converge"),
+        ("tolerance", "converge_tolerance"), ("distance [leg lengths]", "distance"),
+        ("push-off work [M g l]", "push_off_work"), ("hip work [m g l]", "hip_work"),
+        ("cost of transport", "cost_of_transport"), ("saturated steps", "saturated_steps"),
+        ("control rate [Hz]", "control_rate_hz"),
+    ]  # fmt: skip
+    for label, key in keys:
+        if key in s:
+            lines.append(f"| {label} | {_fmt(s[key])} |")
+    ratios = [b.v_k / a.v_k for a, b in zip(run.rows, run.rows[1:], strict=False)
+              if a.v_k > 1e-14 and not b.impulse and a.mode == b.mode == "rejecting_disturbance"]  # fmt: skip
+    if ratios:
+        lines.append(f"| V_(k+1)/V_k while rejecting (expected 1 - lambda) | "
+                     f"{min(ratios):.6f} .. {max(ratios):.6f} |")  # fmt: skip
+    if segments:
+        lines += ["", "Cost of transport per stretch of constant slope:", "",
+                  "| slope [rad] | from step | steps | distance | CoT |", "| --- | --- | --- | --- | --- |"]  # fmt: skip
+        for g in segments:
+            lines.append(f"| {g['slope']:.4f} | {g['first_step']} | {g['steps']} | "
+                         f"{g['distance']:.3f} | {_fmt(g['cost_of_transport'])} |")  # fmt: skip
+    lines.append("")
+    for key, title in [("velocity", "Mid-stance velocity and V_k (Fig. 9-11)"),
+                       ("steps_plot", "Step angle, step length, slope estimate (Fig. 12)"),
+                       ("clearance", "Swing-foot clearance (Fig. 13)"),
+                       ("walk", "Stick figure (Fig. 14-15)"), ("walk_gif", "Animation"),
+                       ("energy", "Work and hip torque")]:  # fmt: skip
+        if key in files:
+            lines += [f"## {title}", "", f"![{title}]({files[key].name})", ""]
+    path = out / "report.md"
+    path.write_text("\n".join(lines) + "\n")
+    return path
