@@ -1,5 +1,5 @@
-"""The main job until the ROS node stack lands: the paper's scenarios in the in-process closed loop
-(the same core the nodes will wrap), with a table and one plot per scenario."""
+"""Every paper scenario in the in-process closed loop (the core the nodes wrap): a table, and
+walker_sim's output plus one plot per scenario under out/demo/scenarios/."""
 
 from __future__ import annotations
 
@@ -39,10 +39,8 @@ def plot(result, path: Path) -> None:
 
 
 def main() -> int:
-    out = ROOT / "out" / "demo"
+    out = ROOT / "out" / "demo" / "scenarios"
     out.mkdir(parents=True, exist_ok=True)
-    print("walker_ros demo: the ROS node stack is not built yet (issue 4); this runs the paper's")
-    print("scenarios in the in-process closed loop that the nodes will wrap.\n")
     g = find_fixed_point(0.009)
     print(
         f"passive long-period gait at slope 0.009: theta* = {g.theta:.12f}, "

@@ -23,9 +23,23 @@ def runs(tmp_path_factory):
     res = run_stack(d / "bag", SCENARIO, STEPS)
     assert res.returncode == 0, res.stdout + res.stderr
     sim = subprocess.run(
-        [PYTHON, "-m", "walker_ros.cli.sim", "--scenario", str(SCENARIO), "--steps", str(STEPS),
-         "--out", str(d / "sim"), "--quiet"], capture_output=True, text=True, cwd=ROOT, timeout=120,
-    )  # fmt: skip
+        [
+            PYTHON,
+            "-m",
+            "walker_ros.cli.sim",
+            "--scenario",
+            str(SCENARIO),
+            "--steps",
+            str(STEPS),
+            "--out",
+            str(d / "sim"),
+            "--quiet",
+        ],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        timeout=120,
+    )
     assert sim.returncode == 0, sim.stderr
     return d
 
@@ -33,8 +47,11 @@ def runs(tmp_path_factory):
 def analyze(src, out, *extra) -> subprocess.CompletedProcess:
     res = subprocess.run(
         [PYTHON, "-m", "walker_ros.cli.analyze", str(src), "--out", str(out), *extra],
-        capture_output=True, text=True, cwd=ROOT, timeout=300,
-    )  # fmt: skip
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        timeout=300,
+    )
     assert res.returncode == 0, res.stdout + res.stderr
     return res
 

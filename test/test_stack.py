@@ -17,10 +17,19 @@ from stack_helpers import metadata_counts, read_topics, run_stack, start_stack, 
 SCENARIO = ROOT / "config" / "scenarios" / "paper_1_push.yaml"
 STEPS = 6
 TOPICS = {
-    "/clock", "/diagnostics", "/walker/joint_states", "/walker/mid_stance", "/walker/foot_strike",
-    "/walker/terrain", "/walker/markers", "/walker/slope_estimate", "/walker/gait_reference",
-    "/walker/step_command", "/walker/hip_torque", "/walker/fall",
-}  # fmt: skip
+    "/clock",
+    "/diagnostics",
+    "/walker/joint_states",
+    "/walker/mid_stance",
+    "/walker/foot_strike",
+    "/walker/terrain",
+    "/walker/markers",
+    "/walker/slope_estimate",
+    "/walker/gait_reference",
+    "/walker/step_command",
+    "/walker/hip_torque",
+    "/walker/fall",
+}
 
 
 @pytest.fixture(scope="module")
@@ -77,9 +86,23 @@ def test_bag_holds_parameters_and_scenario(two_runs):
 def test_stack_gives_walker_sim_numbers_and_runs_repeat_exactly(two_runs, tmp_path):
     out = tmp_path / "sim"
     res = subprocess.run(
-        [PYTHON, "-m", "walker_ros.cli.sim", "--scenario", str(SCENARIO), "--steps", str(STEPS),
-         "--out", str(out), "--quiet"], capture_output=True, text=True, cwd=ROOT, timeout=120,
-    )  # fmt: skip
+        [
+            PYTHON,
+            "-m",
+            "walker_ros.cli.sim",
+            "--scenario",
+            str(SCENARIO),
+            "--steps",
+            str(STEPS),
+            "--out",
+            str(out),
+            "--quiet",
+        ],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        timeout=120,
+    )
     assert res.returncode == 0, res.stderr
     rows = list(csv.DictReader((out / "steps.csv").open()))
     runs = [read_topics(bag) for bag, _ in two_runs]
@@ -124,8 +147,11 @@ def test_push_from_walker_push_is_rejected_at_the_dclf_rate(tmp_path, ros_graph)
         at = max(seen) + 7  # walker_push needs a few seconds to start and match
         push = subprocess.run(
             [PYTHON, "-m", "walker_ros.cli.push", "--impulse", "0.025", "--at-step", str(at)],
-            capture_output=True, text=True, cwd=ROOT, timeout=60,
-        )  # fmt: skip
+            capture_output=True,
+            text=True,
+            cwd=ROOT,
+            timeout=60,
+        )
         assert push.returncode == 0, push.stderr
         out, _ = proc.communicate(timeout=240)
     finally:
@@ -167,8 +193,11 @@ def test_a_bad_parameter_stops_the_node_at_once_naming_it(exe, arg, name, tmp_pa
         [path, "--ros-args", "-p", arg, "-p", f"bag_path:={tmp_path / 'b'}"]
         if exe == "recorder_node"
         else [path, "--ros-args", "-p", arg],
-        capture_output=True, text=True, timeout=60, cwd=ROOT,
-    )  # fmt: skip
+        capture_output=True,
+        text=True,
+        timeout=60,
+        cwd=ROOT,
+    )
     assert res.returncode == 2, res.stdout + res.stderr
     assert time.monotonic() - t0 < 30
     assert f"'{name}'" in res.stderr

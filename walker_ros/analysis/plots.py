@@ -8,17 +8,17 @@ from pathlib import Path
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
 
-from walker_ros.analysis.geometry import (  # noqa: E402
+from walker_ros.analysis.geometry import (
     foot_positions,
     stance_index,
     swing_height,
     tick_poses,
 )
-from walker_ros.analysis.run_data import RunData  # noqa: E402
-from walker_ros.core.dclf import envelope_exact, envelope_paper  # noqa: E402
+from walker_ros.analysis.run_data import RunData
+from walker_ros.core.dclf import envelope_exact, envelope_paper
 
 DPI = 110
 
@@ -57,10 +57,20 @@ def velocity_figure(run: RunData, out: Path) -> Path:
     lam = run.lambda_
     if v0 > 0 and 0 < lam < 1:
         kk = np.arange(k0, k[-1] + 1)
-        b.semilogy(kk, [envelope_exact(v0, lam, int(j - k0)) for j in kk], "k--", lw=1,
-                   label=f"V_0 (1 - lambda)^k, eq. 13 (lambda = {lam:g})")  # fmt: skip
-        b.semilogy(kk, [envelope_paper(v0, lam, int(j - k0)) for j in kk], ":", color="tab:orange",
-                   label="V_0 exp(-lambda k), eq. 14")  # fmt: skip
+        b.semilogy(
+            kk,
+            [envelope_exact(v0, lam, int(j - k0)) for j in kk],
+            "k--",
+            lw=1,
+            label=f"V_0 (1 - lambda)^k, eq. 13 (lambda = {lam:g})",
+        )
+        b.semilogy(
+            kk,
+            [envelope_paper(v0, lam, int(j - k0)) for j in kk],
+            ":",
+            color="tab:orange",
+            label="V_0 exp(-lambda k), eq. 14",
+        )
     for r in run.rows:
         if r.mode == "gait_transition":
             b.axvspan(r.step - 0.5, r.step + 0.5, color="tab:purple", alpha=0.12, lw=0)
@@ -149,8 +159,12 @@ def energy_figure(run: RunData, out: Path, foot_mass_ratio: float = 0.01) -> tup
     k = _col(run, "step")
     fig, (a, b) = plt.subplots(2, 1, figsize=(8, 6.5))
     a.bar(k - 0.2, _col(run, "push_off_work"), width=0.4, label="push-off work [M g l]")
-    a.bar(k + 0.2, foot_mass_ratio * _col(run, "hip_work"), width=0.4,
-          label=f"hip work x m/M = {foot_mass_ratio:g} [M g l]")  # fmt: skip
+    a.bar(
+        k + 0.2,
+        foot_mass_ratio * _col(run, "hip_work"),
+        width=0.4,
+        label=f"hip work x m/M = {foot_mass_ratio:g} [M g l]",
+    )
     a.set_xlabel("step k")
     a.set_ylabel("work per step")
     a.set_title(f"{run.name}: actuator work per step")
@@ -174,8 +188,16 @@ def cost_by_segment(run: RunData, foot_mass_ratio: float = 0.01) -> list[dict]:
         if math.isnan(r.step_length):
             continue
         if not segs or segs[-1]["slope"] != r.slope_true:
-            segs.append({"slope": r.slope_true, "first_step": r.step, "steps": 0, "distance": 0.0,
-                         "push_off_work": 0.0, "hip_work": 0.0})  # fmt: skip
+            segs.append(
+                {
+                    "slope": r.slope_true,
+                    "first_step": r.step,
+                    "steps": 0,
+                    "distance": 0.0,
+                    "push_off_work": 0.0,
+                    "hip_work": 0.0,
+                }
+            )
         s = segs[-1]
         s["steps"] += 1
         s["distance"] += r.step_length
@@ -198,12 +220,28 @@ def walk_figure(run: RunData, out: Path) -> Path:
         poses = tick_poses(run, every)
         for i, p in enumerate(poses):
             alpha = 0.15 + 0.85 * i / max(1, len(poses) - 1)
-            ax.plot([p.stance_foot.x, p.hip.x], [p.stance_foot.z, p.hip.z], color="tab:blue",
-                    lw=0.7, alpha=alpha)  # fmt: skip
-            ax.plot([p.hip.x, p.swing_foot.x], [p.hip.z, p.swing_foot.z], color="tab:orange",
-                    lw=0.7, alpha=alpha)  # fmt: skip
-        ax.plot([p.hip.x for p in poses], [p.hip.z for p in poses], ".", color="tab:red", ms=2,
-                label="hip")  # fmt: skip
+            ax.plot(
+                [p.stance_foot.x, p.hip.x],
+                [p.stance_foot.z, p.hip.z],
+                color="tab:blue",
+                lw=0.7,
+                alpha=alpha,
+            )
+            ax.plot(
+                [p.hip.x, p.swing_foot.x],
+                [p.hip.z, p.swing_foot.z],
+                color="tab:orange",
+                lw=0.7,
+                alpha=alpha,
+            )
+        ax.plot(
+            [p.hip.x for p in poses],
+            [p.hip.z for p in poses],
+            ".",
+            color="tab:red",
+            ms=2,
+            label="hip",
+        )
     ax.plot(xs, zs, "k^", ms=4, label="footholds")
     ax.set_aspect("equal")
     ax.set_xlabel("x forward [leg lengths]")

@@ -19,12 +19,18 @@ def _fmt(v) -> str:
     return "n/a" if v is None else str(v)
 
 
-def analyze(run: RunData, out: Path, gif: bool = True,
-            progress: Callable[[str], None] | None = None) -> dict[str, Path]:  # fmt: skip
+def analyze(
+    run: RunData, out: Path, gif: bool = True, progress: Callable[[str], None] | None = None
+) -> dict[str, Path]:
     out.mkdir(parents=True, exist_ok=True)
     say = progress or (lambda _m: None)
-    result = RunResult(run.scenario, run.rows, any(r.fell for r in run.rows),  # type: ignore[arg-type]
-                       next((r.fall_reason for r in run.rows if r.fell), ""), run.summary)  # fmt: skip
+    result = RunResult(
+        run.scenario,
+        run.rows,
+        any(r.fell for r in run.rows),  # type: ignore[arg-type]
+        next((r.fall_reason for r in run.rows if r.fell), ""),
+        run.summary,
+    )
     write_run(result, out)
     summary = dict(run.summary)
     summary["source"] = str(run.source)
@@ -38,7 +44,7 @@ def analyze(run: RunData, out: Path, gif: bool = True,
             },
             indent=2,
         )
-        + "\n"  # fmt: skip
+        + "\n"
     )
     files: dict[str, Path] = {"steps": out / "steps.csv", "summary": out / "summary.json"}
     say("plotting velocity and V_k")
@@ -70,33 +76,53 @@ def write_report(run: RunData, out: Path, files: dict[str, Path], segments: list
         lines.append(f"\n**The walker fell** at step {fell[0].step}: {fell[0].fall_reason}.")
     lines += ["", "| quantity | value |", "| --- | --- |"]
     keys = [
-        ("steps walked", "steps_walked"), ("lambda", "lambda"), ("fell", "fell"),
+        ("steps walked", "steps_walked"),
+        ("lambda", "lambda"),
+        ("fell", "fell"),
         ("steps to converge (|error| < tol after the first disturbance)", "steps_to_converge"),
-        ("tolerance", "converge_tolerance"), ("distance [leg lengths]", "distance"),
-        ("push-off work [M g l]", "push_off_work"), ("hip work [m g l]", "hip_work"),
-        ("cost of transport", "cost_of_transport"), ("saturated steps", "saturated_steps"),
+        ("tolerance", "converge_tolerance"),
+        ("distance [leg lengths]", "distance"),
+        ("push-off work [M g l]", "push_off_work"),
+        ("hip work [m g l]", "hip_work"),
+        ("cost of transport", "cost_of_transport"),
+        ("saturated steps", "saturated_steps"),
         ("control rate [Hz]", "control_rate_hz"),
-    ]  # fmt: skip
+    ]
     for label, key in keys:
         if key in s:
             lines.append(f"| {label} | {_fmt(s[key])} |")
-    ratios = [b.v_k / a.v_k for a, b in zip(run.rows, run.rows[1:], strict=False)
-              if a.v_k > 1e-14 and not b.impulse and a.mode == b.mode == "rejecting_disturbance"]  # fmt: skip
+    ratios = [
+        b.v_k / a.v_k
+        for a, b in zip(run.rows, run.rows[1:], strict=False)
+        if a.v_k > 1e-14 and not b.impulse and a.mode == b.mode == "rejecting_disturbance"
+    ]
     if ratios:
-        lines.append(f"| V_(k+1)/V_k while rejecting (expected 1 - lambda) | "
-                     f"{min(ratios):.6f} .. {max(ratios):.6f} |")  # fmt: skip
+        lines.append(
+            f"| V_(k+1)/V_k while rejecting (expected 1 - lambda) | "
+            f"{min(ratios):.6f} .. {max(ratios):.6f} |"
+        )
     if segments:
-        lines += ["", "Cost of transport per stretch of constant slope:", "",
-                  "| slope [rad] | from step | steps | distance | CoT |", "| --- | --- | --- | --- | --- |"]  # fmt: skip
+        lines += [
+            "",
+            "Cost of transport per stretch of constant slope:",
+            "",
+            "| slope [rad] | from step | steps | distance | CoT |",
+            "| --- | --- | --- | --- | --- |",
+        ]
         for g in segments:
-            lines.append(f"| {g['slope']:.4f} | {g['first_step']} | {g['steps']} | "
-                         f"{g['distance']:.3f} | {_fmt(g['cost_of_transport'])} |")  # fmt: skip
+            lines.append(
+                f"| {g['slope']:.4f} | {g['first_step']} | {g['steps']} | "
+                f"{g['distance']:.3f} | {_fmt(g['cost_of_transport'])} |"
+            )
     lines.append("")
-    for key, title in [("velocity", "Mid-stance velocity and V_k (Fig. 9-11)"),
-                       ("steps_plot", "Step angle, step length, slope estimate (Fig. 12)"),
-                       ("clearance", "Swing-foot clearance (Fig. 13)"),
-                       ("walk", "Stick figure (Fig. 14-15)"), ("walk_gif", "Animation"),
-                       ("energy", "Work and hip torque")]:  # fmt: skip
+    for key, title in [
+        ("velocity", "Mid-stance velocity and V_k (Fig. 9-11)"),
+        ("steps_plot", "Step angle, step length, slope estimate (Fig. 12)"),
+        ("clearance", "Swing-foot clearance (Fig. 13)"),
+        ("walk", "Stick figure (Fig. 14-15)"),
+        ("walk_gif", "Animation"),
+        ("energy", "Work and hip torque"),
+    ]:
         if key in files:
             lines += [f"## {title}", "", f"![{title}]({files[key].name})", ""]
     path = out / "report.md"

@@ -136,10 +136,15 @@ def _params(meta: dict[str, dict[str, str]], node: str) -> dict[str, object]:
 
 
 WANTED = {
-    "/walker/mid_stance", "/walker/foot_strike", "/walker/fall", "/walker/terrain",
-    "/walker/gait_reference", "/walker/step_command", "/walker/slope_estimate",
+    "/walker/mid_stance",
+    "/walker/foot_strike",
+    "/walker/fall",
+    "/walker/terrain",
+    "/walker/gait_reference",
+    "/walker/step_command",
+    "/walker/slope_estimate",
     "/walker/joint_states",
-}  # fmt: skip
+}
 
 
 def _load_bag(path: Path, progress: Callable[[str], None] | None) -> RunData:
@@ -159,8 +164,14 @@ def _load_bag(path: Path, progress: Callable[[str], None] | None) -> RunData:
         m = dec.decode(ch, msg.data)
         if ch.topic == "/walker/joint_states":
             st = m.header.stamp
-            js_rows.append((st.sec * 1_000_000_000 + st.nanosec, *m.position, *m.velocity,
-                            m.effort[1] if len(m.effort) > 1 else 0.0))  # fmt: skip
+            js_rows.append(
+                (
+                    st.sec * 1_000_000_000 + st.nanosec,
+                    *m.position,
+                    *m.velocity,
+                    m.effort[1] if len(m.effort) > 1 else 0.0,
+                )
+            )
         else:
             by_topic[ch.topic].append(m)
     warnings = []
@@ -190,8 +201,9 @@ def _load_bag(path: Path, progress: Callable[[str], None] | None) -> RunData:
         summary["lambda"] = lam
     else:
         summary = {"steps_walked": sum(1 for r in rows if not math.isnan(r.step_length))}
-    ticks = _ticks_from_joint_states(js_rows, rate, float(sim_p.get("leg_length_m", 1.0)),
-                                     float(sim_p.get("gravity_m_s2", 9.81)))  # fmt: skip
+    ticks = _ticks_from_joint_states(
+        js_rows, rate, float(sim_p.get("leg_length_m", 1.0)), float(sim_p.get("gravity_m_s2", 9.81))
+    )
     return RunData(Path(path), "bag", rows, ticks, scn, summary, lam, rate, warnings)
 
 

@@ -26,9 +26,10 @@ def _progress(quiet: bool):
 
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(
-        prog="walker_analyze", description=__doc__,
+        prog="walker_analyze",
+        description=__doc__,
         formatter_class=argparse.RawDescriptionHelpFormatter,
-    )  # fmt: skip
+    )
     p.add_argument("run", nargs="?", help="bag directory / .mcap file, or walker_sim output dir")
     p.add_argument("--compare", nargs=2, metavar=("A", "B"), help="compare two runs")
     p.add_argument("--out", required=True, help="output directory")
