@@ -13,6 +13,7 @@ EXECUTABLES = {
     "walker_bag": "walker_ros.cli.bag:main",
     "walker_analyze": "walker_ros.cli.analyze:main",
     "walker_sweep": "walker_ros.cli.sweep:main",
+    "walker_replay": "walker_ros.cli.replay:main",
     "walker_stack_params": "walker_ros.cli.stack_params:main",
     "sim_node": "walker_ros.ros.sim_node:main",
     "slope_estimator_node": "walker_ros.ros.slope_estimator_node:main",
