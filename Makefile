@@ -10,12 +10,13 @@ ENV := source scripts/env.sh &&
 MSG_SOURCES := $(shell find msg_defs -type f 2>/dev/null) cmake/fix_wheel_include_dirs.cmake
 PKG_SOURCES := setup.py setup.cfg package.xml resource/walker_ros $(wildcard config/*.yaml config/*.xml config/scenarios/*.yaml)
 
-.PHONY: setup demo test lint typecheck unit bench clean help
+.PHONY: setup demo paper test lint typecheck unit bench clean help
 
 help:
 	@echo "make setup  - create .venv, install pinned ROS 2 Kilted wheels and tools, build walker_msgs and walker_ros"
 	@echo "make demo   - the main job (set-up included)"
 	@echo "make test   - lint, type check and all tests (set-up included)"
+	@echo "make paper  - regenerate the paper's section-4 figures into out/paper/ with paper.md"
 	@echo "make bench  - benchmarks"
 
 setup: $(STAMP_BUILD)
@@ -36,6 +37,9 @@ $(STAMP_BUILD): $(STAMP_VENV) $(MSG_SOURCES) $(PKG_SOURCES)
 
 demo: setup
 	$(ENV) scripts/demo.sh
+
+paper: setup
+	$(ENV) python scripts/paper.py
 
 lint: setup
 	$(ENV) ruff check walker_ros test scripts
