@@ -17,9 +17,11 @@ import numpy as np
 
 from walker_ros.core.dclf import DclfParams
 
+ArrayLike = np.ndarray | float
+
 
 def next_theta_dot_mid(
-    theta_dot_mid: np.ndarray, phi: np.ndarray, push_off: np.ndarray, slope: np.ndarray
+    theta_dot_mid: ArrayLike, phi: ArrayLike, push_off: ArrayLike, slope: ArrayLike
 ) -> np.ndarray:
     """Eq. 16 for arrays; nan where the walker does not reach the next mid-stance."""
     with np.errstate(invalid="ignore"):
