@@ -27,5 +27,14 @@
         <useBuiltinTransports>false</useBuiltinTransports>
       </rtps>
     </participant>
+    <!-- Reliable writers ask for acknowledgements every 20 ms (default 3 s), so that
+         wait_for_all_acked, which sim_node uses for back-pressure, returns promptly. -->
+    <data_writer profile_name="walker_writer" is_default_profile="true">
+      <times>
+        <heartbeat_period>
+          <nanosec>20000000</nanosec>
+        </heartbeat_period>
+      </times>
+    </data_writer>
   </profiles>
 </dds>

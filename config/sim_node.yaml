@@ -11,9 +11,10 @@
     phi_strike_min_rad: -1.0    # step commands outside these limits are rejected
     phi_strike_max_rad: -0.05
     push_off_max: 0.6
-    command_timeout_s: 2.0      # lockstep: then zero torque / no push-off until answers resume
-    degraded_timeout_s: 0.02
+    command_timeout_s: 2.0      # lockstep: then the step goes on passive (no torque, no push-off)
     wait_for_nodes: [slope_estimator, dclf_controller, swing_controller, gait_supervisor]
     recorder_node: recorder
     start_timeout_s: 60.0
     exit_when_done: true
+    on_fall: stop               # stop | reset
+    ack_every_ticks: 25         # back-pressure: the recorder never loses a joint state

@@ -9,7 +9,7 @@
 # connected, walks, and exits; then every other node is stopped with SIGINT (the recorder last,
 # so it writes the final messages). Node logs go to DIR.logs/. Exit status: 0 walked, 3 the
 # walker fell, 2 bad arguments or scenario, 1 a node failed. Ctrl-C stops everything; no process
-# is left behind.
+# is left behind. WALKER_STACK_EXTRA_PARAMS=FILE adds a parameters file of your own, applied last.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 if [[ -d "$ROOT/.venv" ]]; then  # the PyPI set-up of `make setup`; on a full ROS 2 install,
@@ -17,7 +17,7 @@ if [[ -d "$ROOT/.venv" ]]; then  # the PyPI set-up of `make setup`; on a full RO
   source "$ROOT/scripts/env.sh"
 fi
 
-usage() { sed -n '2,12p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,13p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; }
 SCENARIO="" BAG="" STEPS="" MODE=""
 while [[ $# -gt 0 ]]; do
   case "$1" in
@@ -53,6 +53,9 @@ start_node() {  # name executable params-file
   local name="$1" exe="$2" params="$3"
   local args=(--ros-args --params-file "$CONFIG/walker.yaml" --params-file "$CONFIG/$params"
               --params-file "$OVERLAY")
+  if [[ -n "${WALKER_STACK_EXTRA_PARAMS:-}" ]]; then  # your own overrides, applied last
+    args+=(--params-file "$WALKER_STACK_EXTRA_PARAMS")
+  fi
   if [[ $USE_ROS2 == 1 ]]; then
     cmd=(ros2 run walker_ros "$exe" "${args[@]}")
   else

@@ -58,3 +58,95 @@ def metadata_counts(bag: Path) -> dict[str, int]:
 def write_scenario(path: Path, text: str) -> Path:
     path.write_text(text)
     return path
+
+
+NODES = {
+    "recorder": ("recorder_node", "recorder.yaml"),
+    "slope_estimator": ("slope_estimator_node", "slope_estimator.yaml"),
+    "gait_supervisor": ("gait_supervisor_node", "gait_supervisor.yaml"),
+    "dclf_controller": ("dclf_controller_node", "dclf_controller.yaml"),
+    "swing_controller": ("swing_controller_node", "swing_controller.yaml"),
+    "sim": ("sim_node", "sim_node.yaml"),
+}
+
+
+def make_overlay(tmp: Path, scenario: Path, bag: Path, steps: int | None = None) -> Path:
+    """The launcher's scenario overlay, made by the same executable."""
+    from conftest import PYTHON
+
+    out = tmp / "overlay.yaml"
+    cmd = [
+        PYTHON,
+        "-m",
+        "walker_ros.cli.stack_params",
+        "--scenario",
+        str(scenario),
+        "--bag",
+        str(bag),
+        "--out",
+        str(out),
+    ]
+    if steps is not None:
+        cmd += ["--steps", str(steps)]
+    subprocess.run(cmd, check=True, cwd=ROOT, capture_output=True)
+    return out
+
+
+def node_cmd(name: str, overlay: Path, *params: str) -> list[str]:
+    """The command line the launcher uses for node ``name`` (plus ``-p`` overrides)."""
+    from ament_index_python.packages import get_package_prefix
+
+    exe, cfg = NODES[name]
+    prefix = Path(get_package_prefix("walker_ros"))
+    config = prefix / "share" / "walker_ros" / "config"
+    cmd = [
+        str(prefix / "lib" / "walker_ros" / exe),
+        "--ros-args",
+        "--params-file",
+        str(config / "walker.yaml"),
+        "--params-file",
+        str(config / cfg),
+        "--params-file",
+        str(overlay),
+    ]
+    if params:  # a file of its own, last: a later --params-file wins over -p in rcl
+        values = {}
+        for p in params:
+            key, val = p.split(":=", 1)
+            values[key] = yaml.safe_load(val)
+        extra = overlay.parent / f"extra_{name}.yaml"
+        extra.write_text(yaml.safe_dump({f"/**/{name}": {"ros__parameters": values}}))
+        cmd += ["--params-file", str(extra)]
+    return cmd
+
+
+def read_topics_tolerant(bag: Path) -> dict[str, list]:
+    """Like read_topics, but skips messages that do not decode (counted under 'undecodable')."""
+    from rosbags.highlevel import AnyReader
+
+    out: dict[str, list] = {"undecodable": []}
+    with AnyReader([bag]) as reader:
+        for c in reader.connections:
+            out.setdefault(c.topic, [])
+        for conn, _t, raw in reader.messages():
+            try:
+                out[conn.topic].append(reader.deserialize(raw, conn.msgtype))
+            except Exception:
+                out["undecodable"].append(conn.topic)
+    return out
+
+
+def diagnostics_values(msgs: list, name: str) -> list[dict[str, str]]:
+    """The key/values of every DiagnosticStatus called ``name`` (e.g. '/walker/sim'), in order."""
+    return [
+        {kv.key: kv.value for kv in st.values}
+        | {
+            "_message": st.message,
+            "_level": int.from_bytes(st.level, "little")
+            if isinstance(st.level, bytes)
+            else int(st.level),
+        }
+        for arr in msgs
+        for st in arr.status
+        if st.name == name
+    ]

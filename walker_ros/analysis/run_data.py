@@ -152,6 +152,7 @@ def _load_bag(path: Path, progress: Callable[[str], None] | None) -> RunData:
     dec: Decoders | None = None
     by_topic: dict[str, list] = {t: [] for t in WANTED}
     js_rows: list[tuple] = []
+    undecodable: dict[str, int] = {}
     n = 0
     for ch, msg in scan(path, res):
         n += 1
@@ -161,8 +162,15 @@ def _load_bag(path: Path, progress: Callable[[str], None] | None) -> RunData:
             continue
         if dec is None:
             dec = Decoders(res)
-        m = dec.decode(ch, msg.data)
+        try:
+            m = dec.decode(ch, msg.data)
+        except Exception:  # bytes someone published that are not this type: skip, count
+            undecodable[ch.topic] = undecodable.get(ch.topic, 0) + 1
+            continue
         if ch.topic == "/walker/joint_states":
+            if len(m.position) != 2 or len(m.velocity) != 2:
+                undecodable[ch.topic] = undecodable.get(ch.topic, 0) + 1
+                continue
             st = m.header.stamp
             js_rows.append(
                 (
@@ -174,7 +182,10 @@ def _load_bag(path: Path, progress: Callable[[str], None] | None) -> RunData:
             )
         else:
             by_topic[ch.topic].append(m)
-    warnings = []
+    warnings = [
+        f"skipped {c} message(s) on {t} that are not valid {t} messages"
+        for t, c in sorted(undecodable.items())
+    ]
     if not res.complete:
         warnings.append(
             f"the bag is incomplete ({res.problem}); analysed the {res.message_count} messages "
@@ -226,8 +237,7 @@ def rows_from_messages(t: dict[str, list]) -> list[StepRecord]:
     cmds = {m.step: m for m in t["/walker/step_command"]}
     ests = {m.step: m for m in t["/walker/slope_estimate"]}
     terrain = {m.step: m.slope for m in t["/walker/terrain"]}
-    falls = list(t["/walker/fall"])
-    fall_step = falls[0].step if falls else None
+    falls = {f.step: f for f in t["/walker/fall"]}
     rows: list[StepRecord] = []
     steps = sorted(mids)
     last = steps[-1] if steps else -1
@@ -251,7 +261,7 @@ def rows_from_messages(t: dict[str, list]) -> list[StepRecord]:
         if rows:
             rows[-1].hip_work = mid.hip_work_last_step
         cmd = cmds.get(k)
-        stepped = k < last or fall_step == k  # the run's last mid-stance gets no step
+        stepped = k < last or k in falls  # the run's last mid-stance gets no step
         if cmd is not None and stepped:
             row.phi_command = cmd.phi_strike
             row.v_next_predicted = cmd.v_next_predicted
@@ -264,7 +274,12 @@ def rows_from_messages(t: dict[str, list]) -> list[StepRecord]:
             row.step_length = step_length(s.phi_before_true)
             row.min_foot_clearance = s.min_foot_clearance
             row.strike_time = s.time
-        if fall_step == k:
-            row.fell, row.fall_reason = True, falls[0].reason
+        if k in falls:
+            row.fell, row.fall_reason = True, falls[k].reason
         rows.append(row)
+    for k, f in falls.items():  # a fall before its mid-stance was reported (a push at it)
+        if k not in mids:
+            before = [r for r in rows if r.step < k]
+            if before:
+                before[-1].fell, before[-1].fall_reason = True, f.reason
     return rows

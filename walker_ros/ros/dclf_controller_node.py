@@ -51,7 +51,7 @@ class DclfControllerNode(WalkerNode):
         )
         self.add_on_set_parameters_callback(self.on_set_parameters)
         self.join = StepJoin("mid", {"reference": 0, "estimate": -1})
-        self.pub = self.create_publisher(StepCommand, qos.STEP_COMMAND, qos.EVENTS)
+        self.pub = self.publisher(StepCommand, qos.STEP_COMMAND, qos.EVENTS)
         self.subscribe(MidStance, qos.MID_STANCE, self.on_mid, qos.EVENTS)
         self.subscribe(GaitReference, qos.GAIT_REFERENCE, self.on_reference, qos.EVENTS)
         self.subscribe(SlopeEstimate, qos.SLOPE_ESTIMATE, self.on_estimate, qos.EVENTS)

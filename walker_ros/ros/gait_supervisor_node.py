@@ -64,7 +64,7 @@ class GaitSupervisorNode(WalkerNode):
             )
         )
         self.join = StepJoin("mid", {"estimate": -1, "strike": -1}, ("strike",))
-        self.pub = self.create_publisher(GaitReference, qos.GAIT_REFERENCE, qos.EVENTS)
+        self.pub = self.publisher(GaitReference, qos.GAIT_REFERENCE, qos.EVENTS)
         self.subscribe(MidStance, qos.MID_STANCE, self.on_mid, qos.EVENTS)
         self.subscribe(SlopeEstimate, qos.SLOPE_ESTIMATE, self.on_estimate, qos.EVENTS)
         self.subscribe(FootStrike, qos.FOOT_STRIKE, self.on_strike, qos.EVENTS)

@@ -25,6 +25,24 @@ EXIT_OK = 0
 EXIT_CONFIG = 2
 
 
+class CountingPublisher:
+    """A publisher and the number of messages it sent, so a recording can be checked against it."""
+
+    def __init__(self, pub, counters: Counter) -> None:
+        self.pub = pub
+        self.counters = counters
+        self.key = f"published {pub.topic_name}"
+        self.sent = 0
+
+    def publish(self, msg) -> None:
+        self.pub.publish(msg)
+        self.sent += 1
+        self.counters[self.key] = self.sent
+
+    def __getattr__(self, name: str):
+        return getattr(self.pub, name)
+
+
 class WalkerNode(Node):
     """Base of the walker nodes. Subclasses declare ``PARAMS`` and set ``exit_code`` to stop."""
 
@@ -51,6 +69,12 @@ class WalkerNode(Node):
         """A timer on the steady clock: it runs whether or not /clock is being published (the
         nodes use sim time for stamps, but timeouts, flushing and diagnostics are wall-clock)."""
         return self.create_timer(period_s, callback, clock=self._steady)
+
+    # -- output -------------------------------------------------------------------------------
+    def publisher(self, msg_type, topic: str, profile) -> CountingPublisher:
+        """A publisher that counts what it sent (reported on /diagnostics as 'published ...')."""
+        pub = self.create_publisher(msg_type, topic, profile)
+        return CountingPublisher(pub, self.counters)
 
     # -- input --------------------------------------------------------------------------------
     def subscribe(self, msg_type, topic: str, callback: Callable[[Any], None], profile) -> None:

@@ -32,7 +32,8 @@ from walker_msgs.msg import (
 )
 
 from walker_ros.core.closed_loop import LoopConfig, initial_simulator
-from walker_ros.core.hybrid_sim import FallEvent, Phase
+from walker_ros.core.hybrid_sim import FallEvent, Phase, WalkerSimulator
+from walker_ros.core.initial_state import mid_stance_swing_state
 from walker_ros.core.kinematics import FootTrack, pose
 from walker_ros.core.scenario import ScenarioError, load_scenario
 from walker_ros.core.sensors import SensorModel
@@ -82,15 +83,9 @@ class SimNode(WalkerNode):
         ParamSpec(
             "command_timeout_s",
             2.0,
-            "lockstep: wall seconds to wait for a torque/step command before the passive "
-            "fallback (0: wait forever)",
+            "lockstep: wall seconds to wait for a torque or step command; then the rest of "
+            "that step is passive (zero hip torque, no push-off) (0: wait forever)",
             (0.0, 3600.0),
-        ),
-        ParamSpec(
-            "degraded_timeout_s",
-            0.02,
-            "lockstep: wait per tick while a controller is missing (after a timeout)",
-            (0.0, 60.0),
         ),
         ParamSpec("wait_for_nodes", [""], "node names that must be up before step 0"),
         ParamSpec(
@@ -100,6 +95,19 @@ class SimNode(WalkerNode):
         ),
         ParamSpec("start_timeout_s", 60.0, "give up if the graph is not up by then", (0.1, 3600.0)),
         ParamSpec("exit_when_done", True, "exit after the last step (status 0, 3 if it fell)"),
+        ParamSpec(
+            "on_fall",
+            "stop",
+            "stop: end the run (status 3); reset: restart at the gait of the current slope",
+            choices=("stop", "reset"),
+        ),
+        ParamSpec(
+            "ack_every_ticks",
+            25,
+            "lockstep: every this many ticks wait until every subscriber (the recorder) has "
+            "acknowledged the joint states and /clock, so a slow reader loses nothing (0: never)",
+            (0, 1_000_000),
+        ),
     )
 
     def __init__(self) -> None:
@@ -137,6 +145,7 @@ class SimNode(WalkerNode):
         self.waiting: str | None = "start"  # start | command | torque | done | None (running)
         self.wait_since = time.monotonic()
         self.degraded: set[str] = set()  # controller inputs currently replaced by the fallback
+        self.passive_step: int | None = None  # a step that runs passive after a timeout
         self.last_mid_step = -1
         self.late_ticks = 0
         self.late_commands = 0
@@ -148,13 +157,13 @@ class SimNode(WalkerNode):
         )
         self.t_wall_start = math.nan
 
-        self.pub_clock = self.create_publisher(Clock, qos.CLOCK_TOPIC, qos.CLOCK)
-        self.pub_js = self.create_publisher(JointState, qos.JOINT_STATES, qos.CONTROL)
-        self.pub_mid = self.create_publisher(MidStance, qos.MID_STANCE, qos.EVENTS)
-        self.pub_strike = self.create_publisher(FootStrike, qos.FOOT_STRIKE, qos.EVENTS)
-        self.pub_fall = self.create_publisher(Fall, qos.FALL, qos.EVENTS)
-        self.pub_terrain = self.create_publisher(Terrain, qos.TERRAIN, qos.EVENTS)
-        self.pub_markers = self.create_publisher(MarkerArray, qos.MARKERS_TOPIC, qos.MARKERS)
+        self.pub_clock = self.publisher(Clock, qos.CLOCK_TOPIC, qos.CLOCK)
+        self.pub_js = self.publisher(JointState, qos.JOINT_STATES, qos.CONTROL)
+        self.pub_mid = self.publisher(MidStance, qos.MID_STANCE, qos.EVENTS)
+        self.pub_strike = self.publisher(FootStrike, qos.FOOT_STRIKE, qos.EVENTS)
+        self.pub_fall = self.publisher(Fall, qos.FALL, qos.EVENTS)
+        self.pub_terrain = self.publisher(Terrain, qos.TERRAIN, qos.EVENTS)
+        self.pub_markers = self.publisher(MarkerArray, qos.MARKERS_TOPIC, qos.MARKERS)
         self.subscribe(HipTorque, qos.HIP_TORQUE, self.on_torque, qos.CONTROL)
         self.subscribe(StepCommand, qos.STEP_COMMAND, self.on_step_command, qos.EVENTS)
         self.subscribe(Disturbance, qos.DISTURBANCE_TOPIC, self.on_disturbance, qos.DISTURBANCE)
@@ -232,7 +241,7 @@ class SimNode(WalkerNode):
             req = self.runner.tick_due()
             if req is not None:
                 self.publish_tick(req)
-                if self.controlled:
+                if self.controlled and self.passive_step != self.runner.sim.step:
                     self.wait_for("torque")
                     return
                 self.tau = 0.0
@@ -252,32 +261,32 @@ class SimNode(WalkerNode):
         self.run_lockstep()
 
     def check_timeout(self) -> None:
+        """The safe fallback: a controller that does not answer within ``command_timeout_s``
+        makes the rest of the step passive (zero hip torque, no push-off); control is tried again
+        at the next mid-stance, and resumes as soon as the answers come back."""
         what = self.waiting
         if what not in ("torque", "command"):
             return
-        limit = (
-            self.p["degraded_timeout_s"] if what in self.degraded else self.p["command_timeout_s"]
-        )
+        limit = self.p["command_timeout_s"]
         if limit <= 0.0 or time.monotonic() - self.wait_since < limit:
             return
         self.counters[f"{what} timeouts"] += 1
-        if what not in self.degraded:
-            self.degraded.add(what)
-            detail = (
-                f"no hip torque for tick {self.req.tick if self.req else '?'}"
-                if what == "torque"
-                else f"no step command for step {self.last_mid_step}"
-            )
-            msg = (
-                f"{detail} within {limit} s: fallback (zero hip torque, no push-off) until "
-                "the controller answers again"
-            )
-            self.get_logger().warning(msg)
-            self.set_status(DiagnosticStatus.WARN, msg)
-        if what == "torque":
-            self.tau = 0.0
-        else:
-            self.runner.sim.push_off = 0.0
+        step = self.runner.sim.step
+        detail = (
+            f"no hip torque for tick {self.req.tick if self.req else '?'}"
+            if what == "torque"
+            else f"no step command for step {self.last_mid_step}"
+        )
+        msg = (
+            f"{detail} within {limit} s: fallback, step {step} goes on passive (zero hip torque, "
+            "no push-off); control resumes when the controller answers"
+        )
+        self.degraded.add(what)
+        self.get_logger().warning(msg)
+        self.set_status(DiagnosticStatus.WARN, msg)
+        self.passive_step = step
+        self.tau = 0.0
+        self.runner.sim.push_off = 0.0
         self.waiting = None
         self.run_lockstep()
 
@@ -304,6 +313,11 @@ class SimNode(WalkerNode):
     # -- output -------------------------------------------------------------------------------
     def publish_tick(self, req: TickRequest) -> None:
         self.req = req
+        every = self.p["ack_every_ticks"]
+        if every and self.p["mode"] == "lockstep" and req.tick % every == 0 and req.tick:
+            # Back-pressure: a reader that lags more than the history depth would lose samples.
+            for pub in (self.pub_js, self.pub_clock):
+                pub.wait_for_all_acked(Duration(seconds=1.0))
         stamp = self.ts.tick_stamp(req.tick)
         self.pub_clock.publish(Clock(clock=stamp))
         self.pub_js.publish(joint_state_msg(stamp, req.measured, self.tau))
@@ -349,6 +363,7 @@ class SimNode(WalkerNode):
             self.finish(0, "done")
             return
         if self.controlled and self.p["mode"] == "lockstep":
+            self.passive_step = None  # try control again
             self.wait_for("command")
 
     @staticmethod
@@ -387,7 +402,26 @@ class SimNode(WalkerNode):
         text = f"the walker fell at step {ev.step}, t = {ev.time:.4f}: {ev.reason.value}"
         self.get_logger().error(text)
         self.set_status(DiagnosticStatus.ERROR, text)
+        self.counters["falls"] += 1
+        if self.p["on_fall"] == "reset" and ev.step + 1 < self.scn.steps:
+            self.reset_after_fall(ev.step + 1)
+            return
         self.finish(EXIT_FELL, text)
+
+    def reset_after_fall(self, step: int) -> None:
+        """Start again at mid-stance ``step`` in the gait of that step's slope, at the next tick
+        boundary (sim time and tick numbers go on; pending step disturbances are kept)."""
+        old = self.runner.sim
+        slope = self.scn.terrain.slope_at_step(step)
+        td, phi, phi_dot = mid_stance_swing_state(slope, None, 0.0005)
+        sim = WalkerSimulator.at_mid_stance(td, phi, phi_dot, self.scn.terrain)
+        sim.step = step
+        sim.time = self.runner.tick_end
+        sim.pending_step_impulses = dict(old.pending_step_impulses)
+        self.runner.sim = sim
+        self.tau = 0.0
+        self.get_logger().warning(f"reset: walking again from mid-stance {step}")
+        self.handle_reports(self.runner.start())
 
     def finish(self, code: int, why: str) -> None:
         self.waiting = "done"

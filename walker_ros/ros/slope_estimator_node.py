@@ -57,7 +57,7 @@ class SlopeEstimatorNode(WalkerNode):
             )
         )
         self.last_step = -1
-        self.pub = self.create_publisher(SlopeEstimate, qos.SLOPE_ESTIMATE, qos.EVENTS)
+        self.pub = self.publisher(SlopeEstimate, qos.SLOPE_ESTIMATE, qos.EVENTS)
         self.subscribe(FootStrike, qos.FOOT_STRIKE, self.on_strike, qos.EVENTS)
         self.publish(self.estimator.estimate, None)
 

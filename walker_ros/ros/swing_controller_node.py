@@ -60,7 +60,7 @@ class SwingControllerNode(WalkerNode):
         self.latest: tuple[int, WalkerState, object] | None = None  # tick, state, stamp
         self.answered: tuple[int, int, bool] | None = None  # tick, step, swing_active
         self.join = StepJoin("command", {"mid": 0})
-        self.pub = self.create_publisher(HipTorque, qos.HIP_TORQUE, qos.CONTROL)
+        self.pub = self.publisher(HipTorque, qos.HIP_TORQUE, qos.CONTROL)
         self.subscribe(StepCommand, qos.STEP_COMMAND, self.on_command, qos.EVENTS)
         self.subscribe(MidStance, qos.MID_STANCE, self.on_mid, qos.EVENTS)
         self.subscribe(FootStrike, qos.FOOT_STRIKE, self.on_strike, qos.EVENTS)
@@ -77,6 +77,10 @@ class SwingControllerNode(WalkerNode):
                 f"phi_strike {msg.phi_strike} outside [{p['phi_strike_min_rad']}, "
                 f"{p['phi_strike_max_rad']}] rad",
             )
+            return
+        others = (msg.push_off, msg.theta_dot_mid, msg.slope_est)
+        if not all(math.isfinite(v) for v in others) or not msg.theta_dot_mid < 0.0:
+            self.reject(qos.STEP_COMMAND, f"unusable push_off/theta_dot_mid/slope_est {others}")
             return
         self.plan_ready(self.join.put("command", msg.step, msg))
 

@@ -1,0 +1,369 @@
+"""Issue 6: faults, bad input, falls and crash-safe bags, with nothing lost."""
+
+from __future__ import annotations
+
+import csv
+import os
+import signal
+import subprocess
+
+import pytest
+from conftest import PYTHON, ROOT
+from stack_helpers import (
+    diagnostics_values,
+    make_overlay,
+    node_cmd,
+    read_topics,
+    read_topics_tolerant,
+    run_stack,
+    start_stack,
+    write_scenario,
+)
+
+WALK = "name: walk\nsteps: {steps}\nlambda: 0.5\nslope: 0.009\nreference: fixed\ncontrol: dclf\n"
+
+
+def walker_sim_rows(tmp_path, scenario, steps=None):
+    cmd = [
+        PYTHON,
+        "-m",
+        "walker_ros.cli.sim",
+        "--scenario",
+        str(scenario),
+        "--out",
+        str(tmp_path / "sim"),
+        "--quiet",
+    ]
+    if steps:
+        cmd += ["--steps", str(steps)]
+    subprocess.run(cmd, check=True, cwd=ROOT, capture_output=True, timeout=120)
+    return list(csv.DictReader((tmp_path / "sim" / "steps.csv").open()))
+
+
+def test_bad_messages_are_rejected_counted_and_change_nothing(tmp_path, ros_graph):
+    import math
+
+    from sensor_msgs.msg import JointState
+    from walker_msgs.msg import Disturbance, HipTorque, MidStance, StepCommand
+
+    from walker_ros.ros import qos
+
+    scn = write_scenario(tmp_path / "walk.yaml", WALK.format(steps=12))
+    seen: list[int] = []
+    node = ros_graph.node
+    node.create_subscription(
+        MidStance, "/walker/mid_stance", lambda m: seen.append(m.step), qos.EVENTS
+    )
+    pubs = {
+        "dist": node.create_publisher(Disturbance, "/walker/disturbance", qos.DISTURBANCE),
+        "cmd": node.create_publisher(StepCommand, "/walker/step_command", qos.EVENTS),
+        "js": node.create_publisher(JointState, "/walker/joint_states", qos.CONTROL),
+        "mid": node.create_publisher(MidStance, "/walker/mid_stance", qos.EVENTS),
+        "tau": node.create_publisher(HipTorque, "/walker/hip_torque", qos.CONTROL),
+    }
+    proc = start_stack(tmp_path / "bag", scn)
+    try:
+        ros_graph.spin_until(lambda: seen and max(seen) >= 2, 120, "the stack walking")
+        ros_graph.spin_until(
+            lambda: all(p.get_subscription_count() > 0 for p in pubs.values()), 30, "matching"
+        )
+        k = max(seen)
+        for impulse in (math.nan, math.inf, -math.inf, 1e3):
+            pubs["dist"].publish(Disturbance(impulse=impulse, at_step=True, step=k + 3))
+        pubs["dist"].publish(Disturbance(impulse=0.01, at_step=True, step=0))  # already passed
+        pubs["cmd"].publish(StepCommand(step=k, phi_strike=-3.0, push_off=0.0))
+        pubs["cmd"].publish(StepCommand(step=k, phi_strike=-0.3, push_off=math.nan))
+        pubs["js"].publish(
+            JointState(name=["stance_leg", "hip"], position=[0.1], velocity=[0.0, 0.0])
+        )
+        pubs["js"].publish(JointState(name=["a", "b"], position=[0.1, 0.2], velocity=[0.0, 0.0]))
+        for garbage in (b"\x00\x01\x00\x00\xde\xad", b"\x00\x01\x00\x00" + b"\xff" * 7, b""):
+            pubs["mid"].publish(garbage)
+            pubs["tau"].publish(garbage)
+        out, _ = proc.communicate(timeout=240)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 0, out
+    msgs = read_topics_tolerant(tmp_path / "bag")
+    assert msgs["undecodable"]  # the garbage was recorded as it was sent
+    mids = msgs["/walker/mid_stance"]
+    rows = walker_sim_rows(tmp_path, scn)
+    assert [m.theta_dot_true for m in mids] == [float(r["theta_dot_mid"]) for r in rows]
+    assert all(m.impulse_applied == 0.0 for m in mids)
+    diag = msgs["/diagnostics"]
+    sim = diagnostics_values(diag, "/walker/sim")[-1]
+    assert int(sim["rejected disturbance"]) == 5
+    assert int(sim["rejected step_command"]) == 2
+    assert int(sim["rejected hip_torque"]) >= 2
+    swing = diagnostics_values(diag, "/walker/swing_controller")[-1]
+    assert int(swing["rejected joint_states"]) == 2
+    assert int(swing["rejected step_command"]) == 2
+    assert int(swing["rejected mid_stance"]) >= 2
+    for name in ("gait_supervisor", "dclf_controller"):
+        assert int(diagnostics_values(diag, f"/walker/{name}")[-1]["rejected mid_stance"]) >= 2
+    logs = (tmp_path / "bag.logs" / "sim.log").read_text()
+    assert "rejected a message on" in logs  # throttled: one line per 2 s per call site
+
+
+def test_a_fall_is_published_the_launcher_fails_and_the_analysis_marks_it(tmp_path):
+    scn = write_scenario(
+        tmp_path / "fall.yaml",
+        "name: fall\nsteps: 8\nlambda: 0.5\nslope: 0.009\nreference: fixed\ncontrol: dclf\n"
+        "disturbances: [{step: 2, impulse: -0.5}]\n",
+    )
+    res = run_stack(tmp_path / "bag", scn)
+    assert res.returncode == 3, res.stdout + res.stderr
+    assert "FELL" in res.stderr
+    falls = read_topics(tmp_path / "bag")["/walker/fall"]
+    assert len(falls) == 1 and falls[0].reason == "fell_backward" and falls[0].step == 2
+    out = tmp_path / "analysis"
+    subprocess.run(
+        [
+            PYTHON,
+            "-m",
+            "walker_ros.cli.analyze",
+            str(tmp_path / "bag"),
+            "--out",
+            str(out),
+            "--no-gif",
+            "--quiet",
+        ],
+        check=True,
+        cwd=ROOT,
+        timeout=300,
+    )
+    rows = list(csv.DictReader((out / "steps.csv").open()))
+    assert [r["fell"] for r in rows].count("True") == 1
+    assert "fell" in (out / "report.md").read_text().lower()
+
+
+def test_reset_on_fall_walks_on(tmp_path):
+    scn = write_scenario(
+        tmp_path / "fall.yaml",
+        "name: fall\nsteps: 7\nlambda: 0.5\nslope: 0.009\nreference: fixed\ncontrol: dclf\n"
+        "disturbances: [{step: 2, impulse: -0.5}]\n",
+    )
+    overlay_extra = tmp_path / "reset.yaml"
+    overlay_extra.write_text("/**/sim:\n  ros__parameters:\n    on_fall: reset\n")
+    env = dict(os.environ, WALKER_STACK_EXTRA_PARAMS=str(overlay_extra))
+    res = subprocess.run(
+        [
+            str(ROOT / "scripts" / "walker_stack.sh"),
+            "--scenario",
+            str(scn),
+            "--bag",
+            str(tmp_path / "bag"),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=240,
+        env=env,
+        cwd=ROOT,
+    )
+    assert res.returncode == 0, res.stdout + res.stderr
+    msgs = read_topics(tmp_path / "bag")
+    assert len(msgs["/walker/fall"]) == 1
+    assert [m.step for m in msgs["/walker/mid_stance"]] == [0, 1, 3, 4, 5, 6, 7]
+
+
+def _passive_recording(tmp_path, launch, name="walk"):
+    scn = write_scenario(
+        tmp_path / f"{name}.yaml", "name: p\nsteps: 400\nslope: 0.009\ncontrol: passive\n"
+    )
+    bag = tmp_path / "bag"
+    overlay = make_overlay(tmp_path, scn, bag)
+    rec = launch("recorder", node_cmd("recorder", overlay))
+    sim = launch("sim", node_cmd("sim", overlay, "wait_for_nodes:=['recorder']"))
+    return bag, rec, sim
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
+def test_recorder_stopped_by_a_signal_writes_a_complete_bag(tmp_path, launch, ros_graph, sig):
+    from rosgraph_msgs.msg import Clock
+
+    from walker_ros.bag.reader import ScanResult, scan
+    from walker_ros.ros import qos
+
+    clocks: list = []
+    ros_graph.node.create_subscription(Clock, "/clock", clocks.append, qos.CLOCK)
+    bag, rec, sim = _passive_recording(tmp_path, launch)
+    ros_graph.spin_until(lambda: len(clocks) > 2000, 120, "the sim running")
+    sim.stop()
+    rec.proc.send_signal(sig)
+    assert rec.proc.wait(30) == 0, rec.output()
+    res = ScanResult()
+    n = sum(1 for _ in scan(bag, res))
+    assert res.complete and (bag / "metadata.yaml").exists()
+    got = read_topics(bag)
+    assert sum(len(v) for v in got.values()) == n
+    assert len(got["/clock"]) >= len(clocks) - 5  # everything the probe saw (it started later)
+
+
+def test_recorder_killed_leaves_a_bag_that_repair_makes_readable(tmp_path, launch, ros_graph):
+    from rosgraph_msgs.msg import Clock
+
+    from walker_ros.ros import qos
+
+    last: list = []
+    ros_graph.node.create_subscription(Clock, "/clock", lambda m: last.append(m), qos.CLOCK)
+    bag, rec, sim = _passive_recording(tmp_path, launch)
+    ros_graph.spin_until(lambda: len(last) > 3000, 120, "the sim running")
+    os.kill(rec.pid, signal.SIGKILL)
+    rec.proc.wait(10)
+    at_kill = last[-1].clock.sec + last[-1].clock.nanosec * 1e-9
+    sim.stop()
+    assert not (bag / "metadata.yaml").exists()
+    res = subprocess.run(
+        [PYTHON, "-m", "walker_ros.cli.bag", "repair", str(bag)],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        timeout=120,
+    )
+    assert res.returncode == 0, res.stderr
+    got = read_topics(bag)
+    clocks = got["/clock"]
+    t_last = clocks[-1].clock.sec + clocks[-1].clock.nanosec * 1e-9
+    assert at_kill - t_last <= 1.0 + 0.2, (at_kill, t_last)  # at most ~1 s of sim lost
+    ticks = [round((c.clock.sec + c.clock.nanosec * 1e-9) * 200) for c in clocks]
+    assert ticks == list(range(ticks[0], ticks[0] + len(ticks)))  # no gap before the cut
+
+
+def _wait_sim_state(ros_graph, diags, pred, timeout, what):
+    def ok():
+        vals = [v for v in diagnostics_values(diags, "/walker/sim")]
+        return bool(vals) and pred(vals[-1])
+
+    ros_graph.spin_until(ok, timeout, what)
+
+
+def test_killed_controllers_fall_back_and_resume_when_restarted(tmp_path, launch, ros_graph):
+    from diagnostic_msgs.msg import DiagnosticArray
+
+    from walker_ros.ros import qos
+
+    scn = write_scenario(tmp_path / "walk.yaml", WALK.format(steps=70))
+    bag = tmp_path / "bag"
+    overlay = make_overlay(tmp_path, scn, bag)
+    diags: list = []
+    ros_graph.node.create_subscription(
+        DiagnosticArray, "/diagnostics", diags.append, qos.DIAGNOSTICS
+    )
+    procs = {
+        n: launch(n, node_cmd(n, overlay))
+        for n in (
+            "recorder",
+            "slope_estimator",
+            "gait_supervisor",
+            "dclf_controller",
+            "swing_controller",
+        )
+    }
+    sim = launch("sim", node_cmd("sim", overlay, "command_timeout_s:=1.0"))
+    _wait_sim_state(ros_graph, diags, lambda v: int(v["step"]) >= 2, 120, "walking")
+    for victim in ("swing_controller", "dclf_controller", "slope_estimator", "gait_supervisor"):
+        os.kill(procs[victim].pid, signal.SIGKILL)
+        procs[victim].proc.wait(10)
+        _wait_sim_state(
+            ros_graph,
+            diags,
+            lambda v: v["fallback active for"] != "none",
+            60,
+            f"the fallback after killing {victim}",
+        )
+        procs[victim] = launch(f"{victim}_restarted", node_cmd(victim, overlay))
+        _wait_sim_state(
+            ros_graph,
+            diags,
+            lambda v: v["fallback active for"] == "none",
+            90,
+            f"normal control after restarting {victim}",
+        )
+    assert sim.proc.wait(300) == 0, sim.output()
+    for p in procs.values():
+        p.stop()
+    msgs = read_topics(bag)
+    steps = [m.step for m in msgs["/walker/mid_stance"]]
+    assert steps == list(range(71))
+    warn = [
+        s
+        for arr in msgs["/diagnostics"]
+        for s in arr.status
+        if s.name == "/walker/sim" and "fallback" in s.message
+    ]
+    assert len(warn) >= 4
+    final = diagnostics_values(msgs["/diagnostics"], "/walker/sim")[-1]
+    assert final["fallback active for"] == "none"
+    assert int(final["torque timeouts"]) > 0 and int(final["command timeouts"]) > 0
+    assert not msgs["/walker/fall"]
+
+
+def test_every_parameter_has_a_description_and_a_range_or_choices():
+    from walker_ros.ros.dclf_controller_node import DclfControllerNode
+    from walker_ros.ros.gait_supervisor_node import GaitSupervisorNode
+    from walker_ros.ros.recorder_node import RecorderNode
+    from walker_ros.ros.sim_node import SimNode
+    from walker_ros.ros.slope_estimator_node import SlopeEstimatorNode
+    from walker_ros.ros.swing_controller_node import SwingControllerNode
+
+    for cls in (
+        SimNode,
+        SlopeEstimatorNode,
+        GaitSupervisorNode,
+        DclfControllerNode,
+        SwingControllerNode,
+        RecorderNode,
+    ):
+        for spec in cls.PARAMS:
+            assert len(spec.description) > 10, (cls.__name__, spec.name)
+            if isinstance(spec.default, float) or (
+                isinstance(spec.default, int) and not isinstance(spec.default, bool)
+            ):
+                assert spec.range is not None, (cls.__name__, spec.name)
+            spec.check(spec.default)  # the default is allowed
+
+
+@pytest.mark.parametrize(
+    ("args", "expect"),
+    [
+        (["--params-file", "/nonexistent/params.yaml"], "params file"),
+        (["--params-file", "{bad}"], "params file"),
+        (["-p", "scenario:={scenario}"], "scenario key 'lambda'"),
+        (["-p", "control_rate_hz:=nan"], "'control_rate_hz'"),
+        (["-p", "steps:=-3"], "'steps'"),
+        (["-p", "mode:=5"], "'mode'"),
+    ],
+)
+def test_bad_configuration_stops_the_sim_at_start(tmp_path, args, expect):
+    from ament_index_python.packages import get_package_prefix
+
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("/**:\n  ros__parameters: [this is: not: valid\n")
+    scenario = tmp_path / "s.yaml"
+    scenario.write_text("steps: 5\nlambda: 1.5\n")
+    args = [a.format(bad=bad, scenario=scenario) for a in args]
+    exe = f"{get_package_prefix('walker_ros')}/lib/walker_ros/sim_node"
+    res = subprocess.run([exe, "--ros-args", *args], capture_output=True, text=True, timeout=60)
+    assert res.returncode == 2, res.stdout + res.stderr
+    assert expect in res.stderr, res.stderr
+
+
+def test_lockstep_result_is_identical_under_cpu_load(tmp_path):
+    scn = write_scenario(
+        tmp_path / "walk.yaml",
+        WALK.format(steps=6).replace(
+            "slope: 0.009", "slope: 0.009\ndisturbances: [{step: 1, impulse: 0.03}]"
+        ),
+    )
+    hogs = [subprocess.Popen([PYTHON, "-c", "while True: pass"]) for _ in range(2)]
+    try:
+        res = run_stack(tmp_path / "bag", scn)
+    finally:
+        for h in hogs:
+            h.kill()
+            h.wait()
+    assert res.returncode == 0, res.stdout + res.stderr
+    mids = read_topics(tmp_path / "bag")["/walker/mid_stance"]
+    rows = walker_sim_rows(tmp_path, scn)
+    assert [m.theta_dot_true for m in mids] == [float(r["theta_dot_mid"]) for r in rows]
