@@ -10,13 +10,14 @@ ENV := source scripts/env.sh &&
 MSG_SOURCES := $(shell find msg_defs -type f 2>/dev/null) cmake/fix_wheel_include_dirs.cmake
 PKG_SOURCES := setup.py setup.cfg package.xml resource/walker_ros $(wildcard config/*.yaml config/*.xml config/scenarios/*.yaml)
 
-.PHONY: setup demo paper test lint typecheck unit bench clean help
+.PHONY: setup demo paper load test lint typecheck unit bench clean help
 
 help:
 	@echo "make setup  - create .venv, install pinned ROS 2 Kilted wheels and tools, build walker_msgs and walker_ros"
 	@echo "make demo   - the main job (set-up included)"
 	@echo "make test   - lint, type check and all tests (set-up included)"
 	@echo "make paper  - regenerate the paper's section-4 figures into out/paper/ with paper.md"
+	@echo "make load   - the 10-minute 1 kHz recording test (make test runs a 1-minute one)"
 	@echo "make bench  - benchmarks"
 
 setup: $(STAMP_BUILD)
@@ -40,6 +41,9 @@ demo: setup
 
 paper: setup
 	$(ENV) python scripts/paper.py
+
+load: setup  # the issue-6 load test at full length: 10 minutes of sim at 1 kHz (~7 min wall)
+	$(ENV) WALKER_LOAD_SIM_MINUTES=10 python -m pytest -q test/test_reliability.py -k load_1khz
 
 lint: setup
 	$(ENV) ruff check walker_ros test scripts

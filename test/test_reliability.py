@@ -367,3 +367,77 @@ def test_lockstep_result_is_identical_under_cpu_load(tmp_path):
     mids = read_topics(tmp_path / "bag")["/walker/mid_stance"]
     rows = walker_sim_rows(tmp_path, scn)
     assert [m.theta_dot_true for m in mids] == [float(r["theta_dot_mid"]) for r in rows]
+
+
+def _rss_kib(pid: int) -> int:
+    for line in open(f"/proc/{pid}/status"):
+        if line.startswith("VmRSS:"):
+            return int(line.split()[1])
+    return 0
+
+
+LOAD_MINUTES = float(os.environ.get("WALKER_LOAD_SIM_MINUTES", "1"))
+
+
+def test_load_1khz_every_message_recorded_and_memory_flat(tmp_path, launch, ros_graph):
+    """A passive walk with joint states at 1 kHz for WALKER_LOAD_SIM_MINUTES of sim time (1 in
+    `make test`; `make load` runs the issue's 10): the bag holds every message each publisher
+    says it sent, and no node's memory grows after the first third of the run."""
+    from diagnostic_msgs.msg import DiagnosticArray
+
+    from walker_ros.ros import qos
+
+    step_s = 1.238  # one passive step at slope 0.009 in seconds (l = 1 m, g = 9.81)
+    steps = max(3, round(LOAD_MINUTES * 60 / step_s))
+    scn = write_scenario(
+        tmp_path / "load.yaml", f"name: load\nsteps: {steps}\nslope: 0.009\ncontrol: passive\n"
+    )
+    bag = tmp_path / "bag"
+    overlay = make_overlay(tmp_path, scn, bag)
+    (tmp_path / "rate.yaml").write_text("/**:\n  ros__parameters:\n    control_rate_hz: 1000.0\n")
+    diags: list = []
+    ros_graph.node.create_subscription(
+        DiagnosticArray, "/diagnostics", diags.append, qos.DIAGNOSTICS
+    )
+    names = ("recorder", "slope_estimator", "gait_supervisor", "sim")
+    procs = {}
+    for n in names:
+        cmd = [*node_cmd(n, overlay), "--params-file", str(tmp_path / "rate.yaml")]
+        procs[n] = launch(n, cmd)
+    rss: dict[str, list[int]] = {n: [] for n in names}
+
+    def progress() -> int:
+        vals = diagnostics_values(diags, "/walker/sim")
+        return int(vals[-1]["step"]) if vals else -1
+
+    for frac in (1 / 3, 2 / 3):
+        ros_graph.spin_until(
+            lambda f=frac: progress() >= f * steps,
+            60 + 120 * LOAD_MINUTES * 60,
+            f"{frac:.0%} of the run",
+        )
+        for n in names:
+            rss[n].append(_rss_kib(procs[n].pid))
+    assert procs["sim"].proc.wait(60 + 60 * LOAD_MINUTES * 10) == 0, procs["sim"].output()
+    for n in names[1:3]:
+        rss[n].append(_rss_kib(procs[n].pid))
+    for n in names[1:3]:
+        procs[n].stop()
+    rss["recorder"].append(_rss_kib(procs["recorder"].pid))
+    assert procs["recorder"].stop(60) == 0
+    for n, values in rss.items():
+        growth_mib = (max(values) - values[0]) / 1024
+        assert growth_mib < 8, (n, values)
+    from stack_helpers import metadata_counts
+
+    counts = metadata_counts(bag)
+    last: dict[str, int] = {}
+    for n in names[1:]:  # each node prints what it published when it stops
+        for line in procs[n].output().splitlines():
+            if ": published " in line:
+                for item in line.split(": published ", 1)[1].split(", "):
+                    topic, sent = item.rsplit(" ", 1)
+                    last[topic] = int(sent)
+    assert last["/walker/joint_states"] >= LOAD_MINUTES * 60 * 1000 * 0.9
+    for topic, sent in last.items():
+        assert counts[topic] == sent, (topic, counts[topic], sent)

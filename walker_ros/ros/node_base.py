@@ -181,6 +181,16 @@ def run_node(factory: Callable[[], WalkerNode], prog: str, argv: list[str] | Non
             code = EXIT_OK if node.exit_code is None else node.exit_code
         finally:
             node.on_shutdown()
+            sent = {
+                k[len("published ") :]: v
+                for k, v in node.counters.items()
+                if k.startswith("published ")
+            }
+            if sent:  # what this node says it sent, for checking recordings against
+                print(
+                    f"{prog}: published " + ", ".join(f"{t} {n}" for t, n in sorted(sent.items())),
+                    flush=True,
+                )
             executor.shutdown()
             node.destroy_node()
     if rclpy.ok():

@@ -7,7 +7,7 @@
 - ``CONTROL`` (joint states, hip torque): reliable, transient-local, last 50 - a restarted
   controller sees the latest joint state at once and answers it, which restarts the lockstep.
 - ``DISTURBANCE``: reliable but volatile: a push must never be re-delivered to a late joiner.
-- ``CLOCK``: reliable, volatile, last 10 (matches reliable and best-effort /clock readers; the
+- ``CLOCK``: reliable, volatile, last 50 (matches reliable and best-effort /clock readers; the
   depth lets the recorder lag a little without a loss).
 - ``MARKERS`` and ``DIAGNOSTICS``: reliable, volatile, shallow (viewers want the latest).
 """
@@ -29,8 +29,8 @@ def _profile(depth: int, durability: DurabilityPolicy) -> QoSProfile:
 EVENTS = _profile(10, DurabilityPolicy.TRANSIENT_LOCAL)
 CONTROL = _profile(50, DurabilityPolicy.TRANSIENT_LOCAL)
 DISTURBANCE = _profile(10, DurabilityPolicy.VOLATILE)
-CLOCK = _profile(10, DurabilityPolicy.VOLATILE)
-MARKERS = _profile(2, DurabilityPolicy.VOLATILE)
+CLOCK = _profile(50, DurabilityPolicy.VOLATILE)
+MARKERS = _profile(10, DurabilityPolicy.VOLATILE)
 DIAGNOSTICS = _profile(10, DurabilityPolicy.VOLATILE)
 
 # Topic names, relative to the node namespace (default /walker), except the absolute ones.

@@ -316,7 +316,7 @@ class SimNode(WalkerNode):
         every = self.p["ack_every_ticks"]
         if every and self.p["mode"] == "lockstep" and req.tick % every == 0 and req.tick:
             # Back-pressure: a reader that lags more than the history depth would lose samples.
-            for pub in (self.pub_js, self.pub_clock):
+            for pub in (self.pub_js, self.pub_clock, self.pub_markers):
                 pub.wait_for_all_acked(Duration(seconds=1.0))
         stamp = self.ts.tick_stamp(req.tick)
         self.pub_clock.publish(Clock(clock=stamp))
