@@ -32,6 +32,22 @@ def next_theta_dot_mid(
     return np.where(tdp < 0.0, out, np.nan)
 
 
+def map_and_derivative(
+    td: np.ndarray, phi: np.ndarray, slope: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Eq. 16 (no push-off) and its derivative with respect to phi, for Newton steps."""
+    with np.errstate(invalid="ignore", divide="ignore"):
+        c0 = np.cos(slope)
+        a = np.sqrt(td * td + 2.0 * (c0 - np.cos(0.5 * phi - slope)))
+        da = np.sin(0.5 * phi - slope) * 0.5 / a
+        cp, sp = np.cos(phi), np.sin(phi)
+        tdp = -a * cp
+        dtdp = -da * cp + a * sp
+        b = np.sqrt(tdp * tdp - 2.0 * (c0 - np.cos(0.5 * phi + slope)))
+        db = (tdp * dtdp - np.sin(0.5 * phi + slope) * 0.5) / b
+    return np.where(tdp < 0.0, -b, np.nan), -db
+
+
 def strike_admissible(theta_dot_mid: np.ndarray, phi: np.ndarray, slope: np.ndarray) -> np.ndarray:
     """The stance foot stays on the ground up to a strike at ``phi`` (eq. 9 at theta = phi/2):
     theta'^2 < cos(theta - slope) is tightest just before the strike."""
@@ -45,9 +61,13 @@ def dclf_phi(
     slope: np.ndarray,
     phi_ref: np.ndarray,
     p: DclfParams,
-    bisections: int = 60,
+    bisections: int = 8,
+    newton: int = 4,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Step angle with eq. 16 = target (root nearest phi_ref), and a saturation flag."""
+    """Step angle with eq. 16 = target (root nearest phi_ref), and a saturation flag.
+
+    The grid brackets every root; the one nearest phi_ref is narrowed by bisection and finished
+    by Newton steps kept inside its bracket (quadratic convergence to about 1e-15)."""
     n = theta_dot_mid.shape[0]
     grid = np.linspace(p.phi_min_rad, p.phi_max_rad, p.grid_points)
     f = next_theta_dot_mid(theta_dot_mid[:, None], grid[None, :], 0.0, slope[:, None])
@@ -68,6 +88,9 @@ def dclf_phi(
         flo = np.where(left, fm, flo)
         hi = np.where(left, hi, m)
     phi = 0.5 * (lo + hi)
+    for _ in range(newton):
+        fm, dfm = map_and_derivative(theta_dot_mid, phi, slope)
+        phi = np.clip(phi - (fm - target) / dfm, lo, hi)
     # No root in the limits: the admissible grid angle that comes closest (saturated).
     absf = np.where(np.isfinite(f), np.abs(f), np.inf)
     best = grid[np.argmin(absf, axis=1)]
