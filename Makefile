@@ -46,8 +46,8 @@ load: setup  # the issue-6 load test at full length: 10 minutes of sim at 1 kHz 
 	$(ENV) WALKER_LOAD_SIM_MINUTES=10 python -m pytest -q test/test_reliability.py -k load_1khz
 
 lint: setup
-	$(ENV) ruff check walker_ros test scripts
-	$(ENV) ruff format --check walker_ros test scripts
+	$(ENV) ruff check walker_ros test scripts benchmarks
+	$(ENV) ruff format --check walker_ros test scripts benchmarks
 
 typecheck: setup
 	$(ENV) mypy walker_ros/core
@@ -58,7 +58,7 @@ unit: setup
 test: lint typecheck unit
 
 bench: setup
-	@echo "make bench: no benchmarks yet; they arrive with the performance work (issue 7)."
+	$(ENV) python benchmarks/run.py
 
 clean:
 	rm -rf build install log

@@ -20,19 +20,51 @@ def chunk(seed: int) -> int:
     rng = np.random.default_rng(seed)
     lam = rng.uniform(0.2, 0.8, N)
     imp = rng.uniform(-0.04, 0.1, N)
-    batch.walk_downhill(np.full(N, g.theta_dot_mid), np.full(N, g.theta_dot_mid),
-                        np.full(N, g.phi_strike), SLOPE, lam, STEPS, imp)
+    batch.walk_downhill(
+        np.full(N, g.theta_dot_mid),
+        np.full(N, g.theta_dot_mid),
+        np.full(N, g.phi_strike),
+        SLOPE,
+        lam,
+        STEPS,
+        imp,
+    )
     return N * STEPS
 
 
 def run(report) -> None:
     g = passive_gait(SLOPE)
     lam, imp = np.array([0.3, 0.5, 0.7]), np.array([0.05, -0.03, 0.02])
-    b = batch.walk_downhill(np.full(3, g.theta_dot_mid), np.full(3, g.theta_dot_mid),
-                            np.full(3, g.phi_strike), SLOPE, lam, STEPS, imp)
-    err = max(float(np.max(np.abs(np.array(fast_loop.walk(
-        g.theta_dot_mid, g.theta_dot_mid, g.phi_strike, SLOPE, lam[i], STEPS, imp[i]
-    ).theta_dot_mid) - b.theta_dot_mid[i]))) for i in range(3))
+    b = batch.walk_downhill(
+        np.full(3, g.theta_dot_mid),
+        np.full(3, g.theta_dot_mid),
+        np.full(3, g.phi_strike),
+        SLOPE,
+        lam,
+        STEPS,
+        imp,
+    )
+    err = max(
+        float(
+            np.max(
+                np.abs(
+                    np.array(
+                        fast_loop.walk(
+                            g.theta_dot_mid,
+                            g.theta_dot_mid,
+                            g.phi_strike,
+                            SLOPE,
+                            lam[i],
+                            STEPS,
+                            imp[i],
+                        ).theta_dot_mid
+                    )
+                    - b.theta_dot_mid[i]
+                )
+            )
+        )
+        for i in range(3)
+    )
     t0 = time.perf_counter()
     one = chunk(0)
     single = one / (time.perf_counter() - t0)
@@ -42,6 +74,11 @@ def run(report) -> None:
         t0 = time.perf_counter()
         done = sum(pool.map(chunk, range(2 * workers)))
         rate = done / (time.perf_counter() - t0)
-    report("batch: walker-steps/s, all cores", f"{rate:,.0f}", "200,000 (target)", rate / 2e5,
-           rate >= 2e5, f"{workers} processes; one process {single:,.0f}/s; batch vs scalar "
-           f"loop {err:.1e}")
+    report(
+        "batch: walker-steps/s, all cores",
+        f"{rate:,.0f}",
+        "200,000 (target)",
+        rate / 2e5,
+        rate >= 2e5,
+        f"{workers} processes; one process {single:,.0f}/s; batch vs scalar loop {err:.1e}",
+    )

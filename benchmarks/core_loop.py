@@ -10,7 +10,6 @@ integrated to the next mid-stance event.
 
 from __future__ import annotations
 
-import math
 import time
 
 import numpy as np
@@ -40,7 +39,7 @@ def solve_ivp_loop(steps: int, rtol: float, atol: float, method: str = "RK45") -
 
         def controlled(t, y, plan=plan):
             th, thd, ph, phd = y
-            pd, pdd, pddd = plan.reference(t)
+            _, _, pddd = plan.reference(t)
             tau = phi_ddot_passive_terms(th, thd, ph, SLOPE) - pddd  # exact computed torque
             a_th, a_ph = swing_accelerations(th, thd, ph, SLOPE, tau)
             return [thd, a_th, phd, a_ph]
@@ -49,8 +48,9 @@ def solve_ivp_loop(steps: int, rtol: float, atol: float, method: str = "RK45") -
             return y[2] - 2.0 * y[0] if t > 0.05 else 1.0
 
         strike.terminal, strike.direction = True, 1.0
-        sol = solve_ivp(controlled, (0.0, 20.0), list(s), method=method, rtol=rtol, atol=atol,
-                        events=strike)
+        sol = solve_ivp(
+            controlled, (0.0, 20.0), list(s), method=method, rtol=rtol, atol=atol, events=strike
+        )
         before = WalkerState(*sol.y_events[0][0])
         after = heel_strike(before, 0.0)
 
@@ -62,8 +62,9 @@ def solve_ivp_loop(steps: int, rtol: float, atol: float, method: str = "RK45") -
             return y[0]
 
         mid.terminal, mid.direction = True, -1.0
-        sol = solve_ivp(passive, (0.0, 20.0), list(after), method=method, rtol=rtol, atol=atol,
-                        events=mid)
+        sol = solve_ivp(
+            passive, (0.0, 20.0), list(after), method=method, rtol=rtol, atol=atol, events=mid
+        )
         s = WalkerState(*sol.y_events[0][0])
         mids.append(s.theta_dot)
     return mids
@@ -72,8 +73,9 @@ def solve_ivp_loop(steps: int, rtol: float, atol: float, method: str = "RK45") -
 def fast(steps: int) -> list[float]:
     g = passive_gait(SLOPE)
     td0, _, _ = mid_stance_swing_state(SLOPE, None, 0.0005)
-    return fast_loop.walk(td0, g.theta_dot_mid, g.phi_strike, SLOPE, LAMBDA, steps, IMPULSE
-                          ).theta_dot_mid
+    return fast_loop.walk(
+        td0, g.theta_dot_mid, g.phi_strike, SLOPE, LAMBDA, steps, IMPULSE
+    ).theta_dot_mid
 
 
 def steps_per_second(fn, steps: int, min_time: float = 1.0) -> float:
@@ -94,9 +96,11 @@ def run(report) -> None:
     sps_base = steps_per_second(lambda n: solve_ivp_loop(n, 1e-9, 1e-12), steps)
     sps_ours = steps_per_second(fast, steps)
     ratio = sps_ours / sps_base
-    report("core loop: steps/s, one DCLF walker", f"{sps_ours:,.0f}",
-           f"{sps_base:,.0f} (solve_ivp RK45 rtol 1e-9)", ratio,
-           ratio >= 20 and err_ours <= err_base,
-           f"mid-stance error vs DOP853 1e-13 reference: ours {err_ours:.1e}, baseline "
-           f"{err_base:.1e}")
-    _ = math
+    report(
+        "core loop: steps/s, one DCLF walker",
+        f"{sps_ours:,.0f}",
+        f"{sps_base:,.0f} (solve_ivp RK45 rtol 1e-9)",
+        ratio,
+        ratio >= 20 and err_ours <= err_base,
+        f"mid-stance error vs DOP853 1e-13 reference: ours {err_ours:.1e}, baseline {err_base:.1e}",
+    )

@@ -2,7 +2,7 @@
 # the per-node files below and the scenario overlay come after it.
 /**:
   ros__parameters:
-    use_sim_time: true          # stamps and logs in sim time (sim_node publishes /clock)
+    use_sim_time: false         # true: node clocks follow /clock (one more /clock reader per node)
     control_rate_hz: 200.0      # control ticks per second of sim time
     leg_length_m: 1.0           # l: time scale sqrt(l/g) of the dimensionless model
     gravity_m_s2: 9.81          # g

@@ -26,12 +26,19 @@ def run_stack(
     return subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, cwd=ROOT)
 
 
-def start_stack(bag: Path, scenario: Path, steps: int | None = None) -> subprocess.Popen:
+def start_stack(
+    bag: Path, scenario: Path, steps: int | None = None, extra_params: Path | None = None
+) -> subprocess.Popen:
+    import os
+
     cmd = [str(STACK), "--scenario", str(scenario), "--bag", str(bag)]
     if steps is not None:
         cmd += ["--steps", str(steps)]
+    env = dict(os.environ)
+    if extra_params is not None:
+        env["WALKER_STACK_EXTRA_PARAMS"] = str(extra_params)
     return subprocess.Popen(
-        cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, cwd=ROOT
+        cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, cwd=ROOT, env=env
     )
 
 

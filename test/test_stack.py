@@ -141,7 +141,11 @@ def test_push_from_walker_push_is_rejected_at_the_dclf_rate(tmp_path, ros_graph)
         MidStance, "/walker/mid_stance", lambda m: seen.append(m.step), qos.EVENTS
     )
     bag = tmp_path / "bag"
-    proc = start_stack(bag, scn)
+    # 1 kHz control: five times the ticks per step, so that the walk is slow enough for
+    # walker_push (a few seconds to start and match) to hit a step that has not passed yet.
+    rate = tmp_path / "rate.yaml"
+    rate.write_text("/**:\n  ros__parameters:\n    control_rate_hz: 1000.0\n")
+    proc = start_stack(bag, scn, extra_params=rate)
     try:
         ros_graph.spin_until(lambda: seen and max(seen) >= 1, 120, "the stack walking")
         at = max(seen) + 7  # walker_push needs a few seconds to start and match

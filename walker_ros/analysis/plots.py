@@ -115,19 +115,27 @@ def clearance_figure(run: RunData, out: Path) -> Path:
         mids = {r.step: r.time for r in run.rows}
         cmap = plt.get_cmap("viridis")
         n = max(1, len(run.rows) - 1)
+        every = max(1, len(run.rows) // 200)  # at most ~200 curves drawn; all steps checked
         for r in run.rows:
             if math.isnan(r.strike_time):
                 continue
-            sel = (t.time >= mids[r.step]) & (t.time <= r.strike_time) & (idx == r.step)
-            if not np.any(sel):
+            i0, i1 = np.searchsorted(t.time, [mids[r.step], r.strike_time], side="left")
+            sl = slice(i0, i1 + 1)
+            if i1 + 1 <= i0:
                 continue
-            s = (t.time[sel] - mids[r.step]) / (r.strike_time - mids[r.step])
-            ahead = t.phi[sel] < 0  # swing foot ahead of the stance foot
-            a.plot(s, h[sel], color=cmap(r.step / n), lw=0.8)
-            low = ahead & (h[sel] < -1e-9) & (s > 0.05) & (s < 0.95)
+            keep = idx[sl] == r.step
+            tt, hh, pp = t.time[sl][keep], h[sl][keep], t.phi[sl][keep]
+            if not len(tt):
+                continue
+            s = (tt - mids[r.step]) / (r.strike_time - mids[r.step])
+            low = (pp < 0) & (hh < -1e-9) & (s > 0.05) & (s < 0.95)
+            draw = r.step % every == 0
+            if draw:
+                a.plot(s, hh, color=cmap(r.step / n), lw=0.8)
             if np.any(low):
                 dips += 1
-                a.plot(s[low], h[sel][low], "r.", ms=3)
+                if draw:
+                    a.plot(s[low], hh[low], "r.", ms=3)
         a.axhline(0, color="black", lw=0.8)
         a.set_xlabel("fraction of the swing (mid-stance -> heel strike)")
     else:

@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from walker_ros.bag import joint_state_cdr
 from walker_ros.bag.reader import Decoders, ScanResult, scan
 from walker_ros.cli.sim import TICK_COLUMNS
 from walker_ros.core.closed_loop import CSV_COLUMNS, LoopConfig, StepRecord, summarize
@@ -159,6 +160,14 @@ def _load_bag(path: Path, progress: Callable[[str], None] | None) -> RunData:
         if progress is not None and n % 50000 == 0:
             progress(f"read {n} messages")
         if ch.topic not in WANTED:
+            continue
+        if ch.topic == "/walker/joint_states":
+            js = joint_state_cdr.decode(msg.data)
+            if js is not None and len(js[1]) == 2 and len(js[2]) == 2:
+                eff = js[3][1] if len(js[3]) > 1 else 0.0
+                js_rows.append((js[0], js[1][0], js[1][1], js[2][0], js[2][1], eff))
+            else:
+                undecodable[ch.topic] = undecodable.get(ch.topic, 0) + 1
             continue
         if dec is None:
             dec = Decoders(res)

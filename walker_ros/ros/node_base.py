@@ -166,7 +166,7 @@ def run_node(factory: Callable[[], WalkerNode], prog: str, argv: list[str] | Non
         print(f"{prog}: {exc}", file=sys.stderr)
         code = EXIT_CONFIG
     if node is not None:
-        executor = SingleThreadedExecutor()
+        executor = make_executor()
         executor.add_node(node)
         wait = 0.1 if drain_s > 0 else 0.5
         try:
@@ -196,6 +196,18 @@ def run_node(factory: Callable[[], WalkerNode], prog: str, argv: list[str] | Non
     if rclpy.ok():
         rclpy.shutdown()
     return code
+
+
+def make_executor():
+    """rclpy's EventsExecutor (measured 1.6x the control ticks per second of the lockstep stack,
+    see README), or the SingleThreadedExecutor with WALKER_ROS_EXECUTOR=single."""
+    import os
+
+    if os.environ.get("WALKER_ROS_EXECUTOR", "events") == "events":
+        from rclpy.experimental import EventsExecutor
+
+        return EventsExecutor()
+    return SingleThreadedExecutor()
 
 
 def _help(factory, prog: str) -> int:

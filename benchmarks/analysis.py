@@ -1,0 +1,125 @@
+"""Analysis target: a 10,000-step bag analysed (tables and plots) in under a minute.
+
+The bag is synthesised with the package's own writer: the mid-stance, strike, reference, command,
+estimate and terrain messages of a 10,000-step run of the fast loop, and 115 joint states per step
+(the 200 Hz rate of the stack), serialized with rclpy."""
+
+from __future__ import annotations
+
+import math
+import tempfile
+import time
+from pathlib import Path
+
+
+def make_bag(path: Path, steps: int = 10_000, ticks_per_step: int = 115) -> int:
+    from rclpy.serialization import serialize_message
+    from sensor_msgs.msg import JointState
+    from walker_msgs.msg import (
+        FootStrike,
+        GaitReference,
+        MidStance,
+        SlopeEstimate,
+        StepCommand,
+        Terrain,
+    )
+
+    from walker_ros.bag.metadata import qos_dict
+    from walker_ros.bag.writer import BagWriter
+    from walker_ros.core import fast_loop
+    from walker_ros.core.poincare import passive_gait
+
+    slope = 0.009
+    g = passive_gait(slope)
+    run = fast_loop.walk(g.theta_dot_mid, g.theta_dot_mid, g.phi_strike, slope, 0.5, steps, 0.03)
+    w = BagWriter(path)
+    q = [qos_dict("reliable", "transient_local", 10)]
+    topics = {
+        "/walker/mid_stance": MidStance,
+        "/walker/foot_strike": FootStrike,
+        "/walker/gait_reference": GaitReference,
+        "/walker/step_command": StepCommand,
+        "/walker/slope_estimate": SlopeEstimate,
+        "/walker/terrain": Terrain,
+        "/walker/joint_states": JointState,
+    }
+    for t, cls in topics.items():
+        w.add_topic(t, cls.__module__.split(".")[0] + "/msg/" + cls.__name__, q)
+    dt = math.sqrt(9.81) / 200
+    step_time = ticks_per_step * dt
+    ns = 0
+    js = JointState(
+        name=["stance_leg", "hip"], position=[0.0, 0.0], velocity=[0.0, 0.0], effort=[0.0, 0.0]
+    )
+    n = 0
+    w.write("/walker/slope_estimate", ns, serialize_message(SlopeEstimate(step=-1, slope=slope)))
+    for k in range(steps + 1):
+        t_mid = k * step_time
+        td = run.theta_dot_mid[k]
+        w.write("/walker/terrain", ns, serialize_message(Terrain(step=k, slope=slope)))
+        w.write(
+            "/walker/mid_stance",
+            ns,
+            serialize_message(
+                MidStance(step=k, time=t_mid, theta_dot=td, theta_dot_true=td, phi=0.3, phi_dot=0.1)
+            ),
+        )
+        w.write(
+            "/walker/gait_reference",
+            ns,
+            serialize_message(
+                GaitReference(
+                    step=k, mode="tracking", theta_dot_ref=g.theta_dot_mid, phi_ref=g.phi_strike
+                )
+            ),
+        )
+        if k == steps:
+            break
+        phi = run.phi_strike[k]
+        w.write("/walker/step_command", ns, serialize_message(StepCommand(step=k, phi_strike=phi)))
+        for i in range(ticks_per_step):
+            ns = int((k * ticks_per_step + i) * 5e6)
+            js.header.stamp.sec, js.header.stamp.nanosec = divmod(ns, 1_000_000_000)
+            s = i / ticks_per_step
+            js.position = [0.5 * phi * s, 0.3 + (phi - 0.3) * s]
+            w.write("/walker/joint_states", ns, serialize_message(js))
+            n += 1
+        w.write(
+            "/walker/foot_strike",
+            ns,
+            serialize_message(
+                FootStrike(
+                    step=k,
+                    time=t_mid + 0.99 * step_time,
+                    phi_before=phi,
+                    phi_before_true=phi,
+                    min_foot_clearance=0.001,
+                )
+            ),
+        )
+        w.write("/walker/slope_estimate", ns, serialize_message(SlopeEstimate(step=k, slope=slope)))
+    w.close()
+    return n
+
+
+def run(report) -> None:
+    from walker_ros.analysis.report import analyze
+    from walker_ros.analysis.run_data import load_run
+
+    with tempfile.TemporaryDirectory() as d:
+        t0 = time.perf_counter()
+        ticks = make_bag(Path(d) / "bag")
+        made = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        run = load_run(Path(d) / "bag")
+        analyze(run, Path(d) / "out", gif=True)
+        took = time.perf_counter() - t0
+        assert len(run.rows) == 10_001
+    report(
+        "analysis: 10,000-step bag, tables + plots + GIF",
+        f"{took:.1f} s",
+        "60 s (target)",
+        took / 60.0,
+        took < 60.0,
+        f"{ticks:,} joint states; bag written in {made:.0f} s",
+    )

@@ -1,0 +1,46 @@
+"""Shared helpers of the benchmarks: repository paths, the launcher, process CPU time."""
+
+from __future__ import annotations
+
+import os
+import re
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+PYTHON = sys.executable
+FINISHED = re.compile(
+    r"finished \((?P<why>[^)]*)\): (?P<steps>\d+) steps, (?P<ticks>\d+) ticks, (?P<sim>[\d.]+) s of "
+    r"sim in (?P<wall>[\d.]+) s wall \(real-time factor (?P<rtf>[\d.]+)\)(?:, (?P<late>\d+) late)?"
+)
+
+
+def scenario(text: str) -> Path:
+    f = tempfile.NamedTemporaryFile("w", suffix=".yaml", delete=False)
+    f.write(text)
+    f.close()
+    return Path(f.name)
+
+
+def run_stack(scn: Path, bag: Path, mode: str | None = None, extra: Path | None = None) -> dict:
+    cmd = [str(ROOT / "scripts" / "walker_stack.sh"), "--scenario", str(scn), "--bag", str(bag)]
+    if mode:
+        cmd += ["--mode", mode]
+    env = dict(os.environ)
+    if extra is not None:
+        env["WALKER_STACK_EXTRA_PARAMS"] = str(extra)
+    res = subprocess.run(cmd, capture_output=True, text=True, env=env, cwd=ROOT, timeout=1800)
+    m = FINISHED.search(res.stdout + res.stderr)
+    if res.returncode != 0 or m is None:
+        raise RuntimeError(
+            f"stack run failed ({res.returncode}):\n{res.stdout[-2000:]}{res.stderr[-2000:]}"
+        )
+    d = {k: v for k, v in m.groupdict().items()}
+    return d
+
+
+def cpu_seconds(pid: int) -> float:
+    fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")

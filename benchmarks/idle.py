@@ -1,0 +1,62 @@
+"""Idle target: CPU of each node while nothing happens (the simulator waiting for its graph)."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import tempfile
+import time
+from pathlib import Path
+
+from common import PYTHON, ROOT, cpu_seconds
+
+NODES = [
+    "sim_node",
+    "slope_estimator_node",
+    "gait_supervisor_node",
+    "dclf_controller_node",
+    "swing_controller_node",
+    "recorder_node",
+]
+
+
+def run(report, seconds: float = 10.0) -> None:
+    from ament_index_python.packages import get_package_prefix
+
+    prefix = Path(get_package_prefix("walker_ros")) / "lib" / "walker_ros"
+    env = dict(os.environ, ROS_DOMAIN_ID=str(int(os.environ.get("ROS_DOMAIN_ID", "42")) + 50))
+    with tempfile.TemporaryDirectory() as d:
+        procs = {}
+        for n in NODES:
+            args = ["--ros-args", "-p", f"bag_path:={d}/bag"] if n == "recorder_node" else []
+            if n == "sim_node":
+                args = [
+                    "--ros-args",
+                    "-p",
+                    "wait_for_nodes:=['nobody']",
+                    "-p",
+                    "start_timeout_s:=3600.0",
+                ]
+            procs[n] = subprocess.Popen(
+                [str(prefix / n), *args],
+                env=env,
+                stdout=subprocess.DEVNULL,
+                stderr=subprocess.DEVNULL,
+            )
+        time.sleep(4.0)
+        c0 = {n: cpu_seconds(p.pid) for n, p in procs.items()}
+        time.sleep(seconds)
+        use = {n: (cpu_seconds(p.pid) - c0[n]) / seconds for n, p in procs.items()}
+        for p in procs.values():
+            p.terminate()
+            p.wait(10)
+    worst = max(use, key=use.get)
+    report(
+        "idle: CPU of an idle node (worst of 6)",
+        f"{use[worst]:.2%} ({worst})",
+        "1 % of a core (target)",
+        use[worst] / 0.01,
+        use[worst] < 0.01,
+        ", ".join(f"{n.replace('_node', '')} {u:.2%}" for n, u in use.items()),
+    )
+    _ = PYTHON, ROOT

@@ -1,0 +1,90 @@
+"""Recorder target: the message rate it records with no drops, against the publisher's rate.
+
+A publisher in this process sends sensor_msgs/JointState (the stack's joint-state QoS, no
+back-pressure) at a fixed rate for a few seconds; the recorder node records the topic; the bag's
+count is compared with what was sent. The rate doubles until messages are lost."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import tempfile
+import time
+from pathlib import Path
+
+import yaml
+
+
+def _flood(rate: float, seconds: float, d: Path) -> tuple[int, int, float]:
+    import rclpy
+    from ament_index_python.packages import get_package_prefix
+    from sensor_msgs.msg import JointState
+
+    from walker_ros.ros import qos
+
+    exe = Path(get_package_prefix("walker_ros")) / "lib" / "walker_ros" / "recorder_node"
+    bag = d / f"bag_{int(rate)}"
+    rec = subprocess.Popen(
+        [str(exe), "--ros-args", "-p", f"bag_path:={bag}", "-p", "topics:=['/bench/flood']"],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx)
+    node = rclpy.create_node("bench_flood", context=ctx)
+    pub = node.create_publisher(JointState, "/bench/flood", qos.CONTROL)
+    deadline = time.monotonic() + 30
+    while pub.get_subscription_count() == 0 and time.monotonic() < deadline:
+        time.sleep(0.05)
+    time.sleep(0.5)
+    m = JointState(
+        name=["stance_leg", "hip"], position=[0.1, 0.2], velocity=[0.3, 0.4], effort=[0.0, 0.0]
+    )
+    n, t0 = 0, time.perf_counter()
+    while (now := time.perf_counter()) - t0 < seconds:
+        due = int((now - t0) * rate)
+        while n < due:
+            pub.publish(m)
+            n += 1
+    achieved = n / (time.perf_counter() - t0)
+    time.sleep(2.0)
+    rec.send_signal(signal.SIGINT)
+    rec.wait(60)
+    node.destroy_node()
+    rclpy.shutdown(context=ctx)
+    meta = yaml.safe_load((bag / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
+    got = sum(
+        t["message_count"]
+        for t in meta["topics_with_message_count"]
+        if t["topic_metadata"]["name"] == "/bench/flood"
+    )
+    return n, got, achieved
+
+
+def run(report, seconds: float = 3.0) -> None:
+    os.environ["ROS_DOMAIN_ID"] = str(int(os.environ.get("ROS_DOMAIN_ID", "42")) + 51)
+    best, first_loss, detail = 0.0, None, []
+    with tempfile.TemporaryDirectory() as d:
+        rate = 1000.0
+        while rate <= 64000:
+            sent, got, achieved = _flood(rate, seconds, Path(d))
+            detail.append(f"{achieved:,.0f}/s: {got}/{sent}")
+            if got == sent:
+                best = achieved
+            else:
+                first_loss = achieved
+                break
+            if achieved < 0.9 * rate:  # the publisher itself cannot go faster
+                break
+            rate *= 2
+    report(
+        "recorder: msgs/s recorded with no drop",
+        f"{best:,.0f}",
+        f"{first_loss:,.0f} (publisher rate that lost messages)"
+        if first_loss
+        else "publisher's top rate (no loss seen)",
+        best / first_loss if first_loss else 1.0,
+        True,
+        "; ".join(detail),
+    )
