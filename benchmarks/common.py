@@ -12,8 +12,9 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 PYTHON = sys.executable
 FINISHED = re.compile(
-    r"finished \((?P<why>[^)]*)\): (?P<steps>\d+) steps, (?P<ticks>\d+) ticks, (?P<sim>[\d.]+) s of "
-    r"sim in (?P<wall>[\d.]+) s wall \(real-time factor (?P<rtf>[\d.]+)\)(?:, (?P<late>\d+) late)?"
+    r"finished \((?P<why>[^)]*)\): (?P<steps>\d+) steps, (?P<ticks>\d+) ticks, "
+    r"(?P<sim>[\d.]+) s of sim in (?P<wall>[\d.]+) s wall "
+    r"\(real-time factor (?P<rtf>[\d.]+)\)(?:, (?P<late>\d+) late)?"
 )
 
 

@@ -77,7 +77,8 @@ def walk(
     """The batch scenario of batch.walk_downhill for one walker, in scalar arithmetic."""
     p = params or DclfParams(lambda_=lambda_)
     td = theta_dot_0 - impulse_at_0 * math.cos(slope)
-    out, phis = [td], []
+    out: list[float] = [td]
+    phis: list[float] = []
     for k in range(steps):
         if not (td < 0.0 and td * td < math.cos(slope)):
             return FastRun(out, phis, True)
