@@ -57,7 +57,7 @@ class RecorderNode(WalkerNode):
         ParamSpec("topics", [""], "topics to record (empty: every topic)"),
         ParamSpec("exclude_topics", [""], "topics never recorded"),
         ParamSpec("scenario", "", "scenario file (or shipped name) stored in the bag"),
-        ParamSpec("discovery_period_s", 0.1, "how often to look for new topics", (0.01, 60.0)),
+        ParamSpec("discovery_period_s", 0.25, "how often to look for new topics", (0.01, 60.0)),
         ParamSpec("flush_period_s", 0.5, "flush to disk at least this often (wall)", (0.01, 60.0)),
         ParamSpec(
             "flush_sim_period_s", 0.5, "flush whenever /clock advanced this much", (0.01, 3600.0)
