@@ -3,7 +3,6 @@
     use_sim_time: false         # the simulator is the clock: it publishes /clock
     mode: lockstep              # lockstep | realtime
     real_time_factor: 1.0       # realtime only
-    sensor_noise_std_rad: 0.0   # joint-angle noise std (velocity noise 10x); 0: exact
     seed: 0
     marker_rate_hz: 30.0
     max_hip_torque: 100.0

@@ -5,4 +5,3 @@
     process_variance: 1.0e-8
     measurement_variance: 0.0   # 0: from sensor_noise_std_rad
     gate_sigma: 4.0
-    sensor_noise_std_rad: 0.0

@@ -6,3 +6,4 @@
     control_rate_hz: 200.0      # control ticks per second of sim time
     leg_length_m: 1.0           # l: time scale sqrt(l/g) of the dimensionless model
     gravity_m_s2: 9.81          # g
+    sensor_noise_std_rad: 0.0   # sim: joint-angle noise std (velocity 10x); estimator: its variance

@@ -19,7 +19,7 @@ from rclpy.serialization import deserialize_message
 from rclpy.signals import SignalHandlerOptions
 
 from walker_ros.ros import qos
-from walker_ros.ros.params import TIME_SCALE, ConfigError, ParamSpec, declare_all
+from walker_ros.ros.params import SHARED, ConfigError, ParamSpec, declare_all
 
 EXIT_OK = 0
 EXIT_CONFIG = 2
@@ -54,8 +54,9 @@ class WalkerNode(Node):
         self._steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.exit_code: int | None = None
         names = {s.name for s in self.PARAMS}
-        # The time scale is shared by the whole stack (config/walker.yaml "/**"): every node has it.
-        self.p = declare_all(self, [*self.PARAMS, *(s for s in TIME_SCALE if s.name not in names)])
+        # The time scale and the sensor noise are shared by the whole stack (config/walker.yaml,
+        # section "/**"): every node has them.
+        self.p = declare_all(self, [*self.PARAMS, *(s for s in SHARED if s.name not in names)])
         self.rejected: Counter[str] = Counter()
         self.counters: Counter[str] = Counter()
         self.diag_level = DiagnosticStatus.OK

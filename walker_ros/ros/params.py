@@ -176,6 +176,7 @@ PHI_MAX = ParamSpec(
 )
 PUSH_OFF_MAX = ParamSpec("push_off_max", 0.6, "largest push-off impulse (M sqrt(g l))", (0.0, 2.0))
 TIME_SCALE = [CONTROL_RATE, LEG_LENGTH, GRAVITY]
+SHARED = [*TIME_SCALE, SENSOR_NOISE]  # declared by every node (config/walker.yaml "/**")
 STEP_LIMITS = [PHI_MIN, PHI_MAX, PUSH_OFF_MAX]
 
 
