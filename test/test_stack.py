@@ -7,6 +7,7 @@ with walker_push while the stack walks."""
 from __future__ import annotations
 
 import csv
+import os
 import subprocess
 import time
 
@@ -206,3 +207,51 @@ def test_a_bad_parameter_stops_the_node_at_once_naming_it(exe, arg, name, tmp_pa
     assert time.monotonic() - t0 < 30
     assert f"'{name}'" in res.stderr
     assert "allowed" in res.stderr or "shipped" in res.stderr
+
+
+def test_ctrl_c_on_the_launcher_stops_every_node(tmp_path, ros_graph):
+    import signal
+
+    from walker_msgs.msg import MidStance
+
+    from walker_ros.ros import qos
+
+    scn = write_scenario(
+        tmp_path / "walk.yaml",
+        "name: walk\nsteps: 200\nlambda: 0.5\nslope: 0.009\nreference: fixed\ncontrol: dclf\n",
+    )
+    seen: list[int] = []
+    ros_graph.node.create_subscription(
+        MidStance, "/walker/mid_stance", lambda m: seen.append(m.step), qos.EVENTS
+    )
+    bag = tmp_path / "bag"
+    proc = start_stack(bag, scn)
+    marker = str(tmp_path / "bag.logs")  # every node's command line names its log directory
+
+    def ours() -> list[int]:
+        pids = []
+        for d in os.listdir("/proc"):
+            if d.isdigit():
+                try:
+                    cmd = open(f"/proc/{d}/cmdline", "rb").read().decode(errors="replace")
+                except OSError:
+                    continue
+                if marker in cmd and int(d) != proc.pid:
+                    pids.append(int(d))
+        return pids
+
+    try:
+        ros_graph.spin_until(lambda: seen and max(seen) >= 1, 120, "the stack walking")
+        assert len(ours()) >= 6
+        proc.send_signal(signal.SIGINT)  # what Ctrl-C sends to the launcher
+        out, _ = proc.communicate(timeout=60)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 130, out
+    assert "interrupted" in out
+    deadline = time.monotonic() + 10
+    while ours() and time.monotonic() < deadline:
+        time.sleep(0.2)
+    assert ours() == []
+    assert (bag / "metadata.yaml").exists()  # the recorder was stopped cleanly
