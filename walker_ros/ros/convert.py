@@ -83,3 +83,18 @@ def walker_state_from_joint_state(msg: JointState) -> WalkerState:
     if not all(math.isfinite(v) for v in vals):
         raise ValueError(f"non-finite joint values {vals}")
     return WalkerState(msg.position[0], msg.velocity[0], msg.position[1], msg.velocity[1])
+
+
+def step_command_problem(msg, p: dict) -> str | None:
+    """Why a ``walker_msgs/StepCommand`` cannot be used with the step limits ``p`` (the shared
+    parameters phi_strike_min_rad, phi_strike_max_rad, push_off_max), or None if it can."""
+    lo, hi = p["phi_strike_min_rad"], p["phi_strike_max_rad"]
+    if not (math.isfinite(msg.phi_strike) and lo <= msg.phi_strike <= hi):
+        return f"phi_strike {msg.phi_strike} outside [{lo}, {hi}] rad"
+    if not (math.isfinite(msg.push_off) and 0.0 <= msg.push_off <= p["push_off_max"]):
+        return f"push_off {msg.push_off} outside [0, {p['push_off_max']}]"
+    if not (math.isfinite(msg.theta_dot_mid) and msg.theta_dot_mid < 0.0):
+        return f"theta_dot_mid {msg.theta_dot_mid} is not a forward velocity"
+    if not math.isfinite(msg.slope_est):
+        return f"slope_est {msg.slope_est}"
+    return None

@@ -132,9 +132,9 @@ class WalkerNode(Node):
 def run_node(factory: Callable[[], WalkerNode], prog: str, argv: list[str] | None = None) -> int:
     """Start ROS, build the node, spin until it sets ``exit_code`` or a signal arrives.
 
-    A node class with ``DRAIN_S > 0`` (the recorder) handles SIGINT/SIGTERM itself: it keeps
-    taking queued messages for ``DRAIN_S`` seconds before it stops, so nothing already sent is
-    lost; the others stop at once through rclpy's own signal handling.
+    SIGINT and SIGTERM stop the loop within 0.1 s; a node class with ``DRAIN_S > 0`` (the
+    recorder) first keeps taking queued messages for ``DRAIN_S`` seconds, so nothing already sent
+    is lost.
     """
     args = sys.argv if argv is None else argv
     if "-h" in args[1:] or "--help" in args[1:]:
@@ -142,16 +142,15 @@ def run_node(factory: Callable[[], WalkerNode], prog: str, argv: list[str] | Non
     drain_s = float(getattr(factory, "DRAIN_S", 0.0))
     stop = {"signal": None}
     try:
-        if drain_s > 0:
-            rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+        # Our own SIGINT/SIGTERM handlers: they only ask the loop below to stop, so the context
+        # is never shut down under a spinning executor (seen to hang the EventsExecutor).
+        rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
 
-            def on_signal(signum, _frame) -> None:
-                stop["signal"] = signum
+        def on_signal(signum, _frame) -> None:
+            stop["signal"] = signum
 
-            signal.signal(signal.SIGINT, on_signal)
-            signal.signal(signal.SIGTERM, on_signal)
-        else:
-            rclpy.init(args=args)
+        signal.signal(signal.SIGINT, on_signal)
+        signal.signal(signal.SIGTERM, on_signal)
     except Exception as exc:  # e.g. a --params-file that is missing or not YAML
         print(
             f"{prog}: cannot start: {exc}\n{prog}: check the --ros-args (and that every "
@@ -169,7 +168,7 @@ def run_node(factory: Callable[[], WalkerNode], prog: str, argv: list[str] | Non
     if node is not None:
         executor = make_executor()
         executor.add_node(node)
-        wait = 0.1 if drain_s > 0 else 0.5
+        wait = 0.1  # how soon a signal is noticed
         try:
             while rclpy.ok() and node.exit_code is None and stop["signal"] is None:
                 executor.spin_once(timeout_sec=wait)

@@ -39,7 +39,7 @@ from walker_ros.core.scenario import ScenarioError, load_scenario
 from walker_ros.core.sensors import SensorModel
 from walker_ros.core.sim_runner import MidStanceReport, SimRunner, StrikeReport, TickRequest
 from walker_ros.ros import qos
-from walker_ros.ros.convert import TimeScale, joint_state_msg
+from walker_ros.ros.convert import TimeScale, joint_state_msg, step_command_problem
 from walker_ros.ros.markers import walker_markers
 from walker_ros.ros.node_base import WalkerNode, run_node
 from walker_ros.ros.params import (
@@ -474,20 +474,9 @@ class SimNode(WalkerNode):
 
     def on_step_command(self, msg: StepCommand) -> None:
         p = self.p
-        if not (
-            math.isfinite(msg.phi_strike)
-            and p["phi_strike_min_rad"] <= msg.phi_strike <= p["phi_strike_max_rad"]
-        ):
-            self.reject(
-                qos.STEP_COMMAND,
-                f"phi_strike {msg.phi_strike} outside [{p['phi_strike_min_rad']}, "
-                f"{p['phi_strike_max_rad']}] rad",
-            )
-            return
-        if not (math.isfinite(msg.push_off) and 0.0 <= msg.push_off <= p["push_off_max"]):
-            self.reject(
-                qos.STEP_COMMAND, f"push_off {msg.push_off} outside [0, {p['push_off_max']}]"
-            )
+        problem = step_command_problem(msg, p)
+        if problem is not None:
+            self.reject(qos.STEP_COMMAND, problem)
             return
         sim = self.runner.sim
         if p["mode"] == "realtime":

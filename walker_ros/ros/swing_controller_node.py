@@ -20,7 +20,7 @@ from walker_ros.core.model import WalkerState
 from walker_ros.core.step_join import StepJoin
 from walker_ros.core.swing_control import SwingController, SwingControlParams
 from walker_ros.ros import qos
-from walker_ros.ros.convert import TimeScale, walker_state_from_joint_state
+from walker_ros.ros.convert import TimeScale, step_command_problem, walker_state_from_joint_state
 from walker_ros.ros.node_base import WalkerNode, run_node
 from walker_ros.ros.params import STEP_LIMITS, TIME_SCALE, ParamSpec, check_step_limits
 
@@ -67,20 +67,9 @@ class SwingControllerNode(WalkerNode):
         self.subscribe(JointState, qos.JOINT_STATES, self.on_joint_state, qos.CONTROL)
 
     def on_command(self, msg: StepCommand) -> None:
-        p = self.p
-        if not (
-            math.isfinite(msg.phi_strike)
-            and p["phi_strike_min_rad"] <= msg.phi_strike <= p["phi_strike_max_rad"]
-        ):
-            self.reject(
-                qos.STEP_COMMAND,
-                f"phi_strike {msg.phi_strike} outside [{p['phi_strike_min_rad']}, "
-                f"{p['phi_strike_max_rad']}] rad",
-            )
-            return
-        others = (msg.push_off, msg.theta_dot_mid, msg.slope_est)
-        if not all(math.isfinite(v) for v in others) or not msg.theta_dot_mid < 0.0:
-            self.reject(qos.STEP_COMMAND, f"unusable push_off/theta_dot_mid/slope_est {others}")
+        problem = step_command_problem(msg, self.p)
+        if problem is not None:
+            self.reject(qos.STEP_COMMAND, problem)
             return
         self.plan_ready(self.join.put("command", msg.step, msg))
 
