@@ -2,7 +2,7 @@
   ros__parameters:
     topics: [""]                # empty: every topic
     exclude_topics: [""]
-    discovery_period_s: 0.25
+    discovery_period_s: 0.5
     flush_period_s: 0.5         # wall seconds
     flush_sim_period_s: 0.5     # sim seconds (from /clock)
     queue_depth: 1000

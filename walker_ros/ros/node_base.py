@@ -132,7 +132,7 @@ class WalkerNode(Node):
 def run_node(factory: Callable[[], WalkerNode], prog: str, argv: list[str] | None = None) -> int:
     """Start ROS, build the node, spin until it sets ``exit_code`` or a signal arrives.
 
-    SIGINT and SIGTERM stop the loop within 0.1 s; a node class with ``DRAIN_S > 0`` (the
+    SIGINT and SIGTERM stop the loop within 0.25 s; a node class with ``DRAIN_S > 0`` (the
     recorder) first keeps taking queued messages for ``DRAIN_S`` seconds, so nothing already sent
     is lost.
     """
@@ -168,7 +168,7 @@ def run_node(factory: Callable[[], WalkerNode], prog: str, argv: list[str] | Non
     if node is not None:
         executor = make_executor()
         executor.add_node(node)
-        wait = 0.1  # how soon a signal is noticed
+        wait = 0.25  # how soon a signal is noticed
         try:
             while rclpy.ok() and node.exit_code is None and stop["signal"] is None:
                 executor.spin_once(timeout_sec=wait)

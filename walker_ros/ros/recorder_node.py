@@ -57,7 +57,7 @@ class RecorderNode(WalkerNode):
         ParamSpec("topics", [""], "topics to record (empty: every topic)"),
         ParamSpec("exclude_topics", [""], "topics never recorded"),
         ParamSpec("scenario", "", "scenario file (or shipped name) stored in the bag"),
-        ParamSpec("discovery_period_s", 0.25, "how often to look for new topics", (0.01, 60.0)),
+        ParamSpec("discovery_period_s", 0.5, "how often to look for new topics", (0.01, 60.0)),
         ParamSpec("flush_period_s", 0.5, "flush to disk at least this often (wall)", (0.01, 60.0)),
         ParamSpec(
             "flush_sim_period_s", 0.5, "flush whenever /clock advanced this much", (0.01, 3600.0)
@@ -84,6 +84,7 @@ class RecorderNode(WalkerNode):
         self.params_tries: dict[str, int] = {}
         self.last_flush_sim_ns: int | None = None
         self.last_flush_wall = time.monotonic()
+        self.flushed_count = 0
         if p["scenario"]:
             path = scenario_path(p["scenario"])
             try:
@@ -162,6 +163,9 @@ class RecorderNode(WalkerNode):
             self.flush()
 
     def flush(self) -> None:
+        if self.bag.message_count == self.flushed_count:
+            return  # nothing new: no fsync
+        self.flushed_count = self.bag.message_count
         self.bag.flush()
         self.last_flush_wall = time.monotonic()
         self.counters["flushes"] += 1
