@@ -42,6 +42,29 @@ def start_stack(
     )
 
 
+def run_walker_sim(out: Path, scenario: Path, steps: int | None = None) -> list[dict]:
+    """walker_sim on ``scenario`` into ``out``; its steps.csv rows."""
+    import csv
+
+    from conftest import PYTHON
+
+    cmd = [
+        PYTHON,
+        "-m",
+        "walker_ros.cli.sim",
+        "--scenario",
+        str(scenario),
+        "--out",
+        str(out),
+        "--quiet",
+    ]
+    if steps is not None:
+        cmd += ["--steps", str(steps)]
+    res = subprocess.run(cmd, capture_output=True, text=True, cwd=ROOT, timeout=120)
+    assert res.returncode == 0, res.stderr
+    return list(csv.DictReader((out / "steps.csv").open()))
+
+
 def read_topics(bag: Path) -> dict[str, list]:
     """Every message of the bag, decoded with the embedded schemas, by topic (in log order)."""
     from rosbags.highlevel import AnyReader

@@ -12,7 +12,7 @@ import time
 import numpy as np
 import pytest
 from conftest import PYTHON, ROOT
-from stack_helpers import run_stack
+from stack_helpers import run_stack, run_walker_sim
 
 SCENARIO = ROOT / "config" / "scenarios" / "paper_2_changing_slope.yaml"
 STEPS = 11
@@ -23,25 +23,7 @@ def runs(tmp_path_factory):
     d = tmp_path_factory.mktemp("analysis")
     res = run_stack(d / "bag", SCENARIO, STEPS)
     assert res.returncode == 0, res.stdout + res.stderr
-    sim = subprocess.run(
-        [
-            PYTHON,
-            "-m",
-            "walker_ros.cli.sim",
-            "--scenario",
-            str(SCENARIO),
-            "--steps",
-            str(STEPS),
-            "--out",
-            str(d / "sim"),
-            "--quiet",
-        ],
-        capture_output=True,
-        text=True,
-        cwd=ROOT,
-        timeout=120,
-    )
-    assert sim.returncode == 0, sim.stderr
+    run_walker_sim(d / "sim", SCENARIO, STEPS)
     return d
 
 

@@ -16,6 +16,7 @@ from stack_helpers import (
     read_topics,
     read_topics_tolerant,
     run_stack,
+    run_walker_sim,
     start_stack,
     write_scenario,
 )
@@ -24,20 +25,7 @@ WALK = "name: walk\nsteps: {steps}\nlambda: 0.5\nslope: 0.009\nreference: fixed\
 
 
 def walker_sim_rows(tmp_path, scenario, steps=None):
-    cmd = [
-        PYTHON,
-        "-m",
-        "walker_ros.cli.sim",
-        "--scenario",
-        str(scenario),
-        "--out",
-        str(tmp_path / "sim"),
-        "--quiet",
-    ]
-    if steps:
-        cmd += ["--steps", str(steps)]
-    subprocess.run(cmd, check=True, cwd=ROOT, capture_output=True, timeout=120)
-    return list(csv.DictReader((tmp_path / "sim" / "steps.csv").open()))
+    return run_walker_sim(tmp_path / "sim", scenario, steps)
 
 
 def test_bad_messages_are_rejected_counted_and_change_nothing(tmp_path, ros_graph):

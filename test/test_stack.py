@@ -6,14 +6,20 @@ with walker_push while the stack walks."""
 
 from __future__ import annotations
 
-import csv
 import os
 import subprocess
 import time
 
 import pytest
 from conftest import PYTHON, ROOT
-from stack_helpers import metadata_counts, read_topics, run_stack, start_stack, write_scenario
+from stack_helpers import (
+    metadata_counts,
+    read_topics,
+    run_stack,
+    run_walker_sim,
+    start_stack,
+    write_scenario,
+)
 
 SCENARIO = ROOT / "config" / "scenarios" / "paper_1_push.yaml"
 STEPS = 6
@@ -85,27 +91,7 @@ def test_bag_holds_parameters_and_scenario(two_runs):
 
 
 def test_stack_gives_walker_sim_numbers_and_runs_repeat_exactly(two_runs, tmp_path):
-    out = tmp_path / "sim"
-    res = subprocess.run(
-        [
-            PYTHON,
-            "-m",
-            "walker_ros.cli.sim",
-            "--scenario",
-            str(SCENARIO),
-            "--steps",
-            str(STEPS),
-            "--out",
-            str(out),
-            "--quiet",
-        ],
-        capture_output=True,
-        text=True,
-        cwd=ROOT,
-        timeout=120,
-    )
-    assert res.returncode == 0, res.stderr
-    rows = list(csv.DictReader((out / "steps.csv").open()))
+    rows = run_walker_sim(tmp_path / "sim", SCENARIO, STEPS)
     runs = [read_topics(bag) for bag, _ in two_runs]
     mids = [m.theta_dot_true for m in runs[0]["/walker/mid_stance"]]
     assert len(mids) == len(rows) == STEPS + 1

@@ -23,6 +23,7 @@ class ScanResult:
     channels: dict[int, Channel] = field(default_factory=dict)
     metadata: dict[str, dict[str, str]] = field(default_factory=dict)
     attachments: dict[str, bytes] = field(default_factory=dict)
+    attachment_types: dict[str, str] = field(default_factory=dict)  # name -> media type
     message_count: int = 0
     complete: bool = True  # False: the file ended before its footer
     problem: str = ""
@@ -68,6 +69,7 @@ def scan(path: Path, result: ScanResult | None = None) -> Iterator[tuple[Channel
                 res.metadata[rec.name] = dict(rec.metadata)
             elif isinstance(rec, Attachment):
                 res.attachments[rec.name] = bytes(rec.data)
+                res.attachment_types[rec.name] = rec.media_type
             elif type(rec).__name__ == "Footer":
                 saw_footer = True
         if not saw_footer and res.complete:

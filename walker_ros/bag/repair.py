@@ -40,18 +40,22 @@ def repair(bag_dir: Path) -> RepairReport:
         w.start(profile="ros2", library="walker_ros bag repair")
         schema_ids: dict[int, int] = {}
         channel_ids: dict[int, int] = {}
+
+        def copy_channel(ch) -> None:
+            sc = res.schemas[ch.schema_id]
+            if sc.id not in schema_ids:
+                schema_ids[sc.id] = w.register_schema(sc.name, sc.encoding, sc.data)
+            channel_ids[ch.id] = w.register_channel(
+                ch.topic, ch.message_encoding, schema_ids[sc.id], dict(ch.metadata)
+            )
+            qos = yaml.safe_load(ch.metadata.get("offered_qos_profiles", "[]")) or []
+            topics[ch.id] = TopicInfo(
+                ch.topic, sc.name, qos, ch.metadata.get("topic_type_hash", "")
+            )
+
         for ch, msg in scan(src, res):
             if ch.id not in channel_ids:
-                sc = res.schemas[ch.schema_id]
-                if sc.id not in schema_ids:
-                    schema_ids[sc.id] = w.register_schema(sc.name, sc.encoding, sc.data)
-                channel_ids[ch.id] = w.register_channel(
-                    ch.topic, ch.message_encoding, schema_ids[sc.id], dict(ch.metadata)
-                )
-                qos = yaml.safe_load(ch.metadata.get("offered_qos_profiles", "[]")) or []
-                topics[ch.id] = TopicInfo(
-                    ch.topic, sc.name, qos, ch.metadata.get("topic_type_hash", "")
-                )
+                copy_channel(ch)
             w.add_message(
                 channel_ids[ch.id], msg.log_time, msg.data, msg.publish_time, msg.sequence
             )
@@ -59,20 +63,14 @@ def repair(bag_dir: Path) -> RepairReport:
             start = msg.log_time if start is None else min(start, msg.log_time)
             end = max(end, msg.log_time)
         # Channels that were announced but got no message are kept too (the topic existed).
-        for cid, ch in res.channels.items():
-            if cid not in channel_ids and ch.schema_id in res.schemas:
-                sc = res.schemas[ch.schema_id]
-                if sc.id not in schema_ids:
-                    schema_ids[sc.id] = w.register_schema(sc.name, sc.encoding, sc.data)
-                channel_ids[cid] = w.register_channel(
-                    ch.topic, ch.message_encoding, schema_ids[sc.id], dict(ch.metadata)
-                )
-                qos = yaml.safe_load(ch.metadata.get("offered_qos_profiles", "[]")) or []
-                topics[cid] = TopicInfo(ch.topic, sc.name, qos)
+        for ch in res.channels.values():
+            if ch.id not in channel_ids and ch.schema_id in res.schemas:
+                copy_channel(ch)
         for name, data in res.metadata.items():
             w.add_metadata(name, data)
         for name, data in res.attachments.items():
-            w.add_attachment(start or 0, start or 0, name, "application/octet-stream", data)
+            media = res.attachment_types.get(name, "application/octet-stream")
+            w.add_attachment(start or 0, start or 0, name, media, data)
         w.finish()
         f.flush()
         os.fsync(f.fileno())
@@ -84,11 +82,5 @@ def repair(bag_dir: Path) -> RepairReport:
             f"repaired file holds {n} of {res.message_count} messages; kept the original"
         )
     os.replace(tmp, src)
-    custom = {}
-    meta_path = bag_dir / "metadata.yaml"
-    write_metadata(
-        bag_dir,
-        bag_metadata(src.name, list(topics.values()), start or 0, end, custom),
-    )
-    _ = meta_path
+    write_metadata(bag_dir, bag_metadata(src.name, list(topics.values()), start or 0, end))
     return RepairReport(src, res.message_count, len(topics), res.complete, res.problem)

@@ -35,6 +35,11 @@ from walker_ros.core.step_map import step_length
 from walker_ros.core.swing_control import SwingController, SwingControlParams
 
 
+def control_tick(control_rate_hz: float, leg_length_m: float, gravity_m_s2: float) -> float:
+    """Control period in dimensionless time: (1 / rate) sqrt(g / l)."""
+    return math.sqrt(gravity_m_s2 / leg_length_m) / control_rate_hz
+
+
 @dataclass(frozen=True)
 class LoopConfig:
     control_rate_hz: float = 200.0
@@ -52,7 +57,7 @@ class LoopConfig:
     @property
     def tick(self) -> float:
         """Control period in dimensionless time: (1 / rate) sqrt(g / l)."""
-        return math.sqrt(self.gravity_m_s2 / self.leg_length_m) / self.control_rate_hz
+        return control_tick(self.control_rate_hz, self.leg_length_m, self.gravity_m_s2)
 
 
 @dataclass

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 from builtin_interfaces.msg import Time
 from sensor_msgs.msg import JointState
 
+from walker_ros.core.closed_loop import control_tick
 from walker_ros.core.model import WalkerState
 
 JOINT_NAMES = ["stance_leg", "hip"]  # theta (from the slope normal) and phi (inter-leg angle)
@@ -35,8 +36,8 @@ class TimeScale:
 
     @property
     def tick_dt(self) -> float:
-        """Control period in dimensionless time: sqrt(g / l) / rate (as the core's LoopConfig)."""
-        return math.sqrt(self.gravity_m_s2 / self.leg_length_m) / self.control_rate_hz
+        """Control period in dimensionless time (the core's formula, shared with walker_sim)."""
+        return control_tick(self.control_rate_hz, self.leg_length_m, self.gravity_m_s2)
 
     @property
     def tick_seconds(self) -> float:

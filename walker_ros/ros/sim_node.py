@@ -194,7 +194,7 @@ class SimNode(WalkerNode):
                 return False
         if self.controlled:
             for topic in (qos.HIP_TORQUE, qos.STEP_COMMAND):
-                if self.count_publishers(self.resolve(topic)) < 1:
+                if self.count_publishers(self.resolve_topic_name(topic)) < 1:
                     return False
         rec = self.p["recorder_node"]
         if rec:
@@ -206,9 +206,6 @@ class SimNode(WalkerNode):
                     if rec not in subs:
                         return False
         return True
-
-    def resolve(self, topic: str) -> str:
-        return self.resolve_topic_name(topic)
 
     def try_start(self) -> None:
         if self.waiting != "start":
