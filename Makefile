@@ -21,6 +21,7 @@ help:
 	@echo "make bench  - benchmarks"
 
 setup: $(STAMP_BUILD)
+	@$(ENV) python -m walker_ros.core.rk4_kernel  # compile (or load) the numba kernels once
 
 $(STAMP_VENV): requirements.txt
 	@test -x $(VPY) || $(PYTHON) -m venv $(VENV)

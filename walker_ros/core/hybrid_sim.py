@@ -13,11 +13,13 @@ import math
 from dataclasses import dataclass, field
 from enum import Enum
 
+import numpy as np
+
 from walker_ros.core import events as ev
 from walker_ros.core.energy import hip_work_tick
 from walker_ros.core.impact import heel_strike, hip_impulse
-from walker_ros.core.integrator import DEFAULT_MAX_SUBSTEP, Event, integrate
-from walker_ros.core.model import WalkerState, admissibility_margin, swing_foot_height
+from walker_ros.core.integrator import DEFAULT_MAX_SUBSTEP, Event, integrate_traced
+from walker_ros.core.model import WalkerState, admissibility_margin
 from walker_ros.core.terrain import SlopeProfile
 
 
@@ -86,10 +88,11 @@ class WalkerSimulator:
     fallen: FallEvent | None = None
     pending_step_impulses: dict[int, float] = field(default_factory=dict)
     pending_timed_impulses: list[tuple[float, float]] = field(default_factory=list)
-    _clearance_samples: list[tuple[float, float]] = field(default_factory=list)
-    _seg_start: float = 0.0
+    # sub-step traces of the swing so far this step, with the time each segment started
+    _swing_traces: list[tuple[float, np.ndarray]] = field(default_factory=list)
     hip_work_step: float = 0.0  # |hip work| since the last mid-stance (m g l), see energy.py
     last_step_hip_work: float = 0.0  # hip work of the step that ended at the last mid-stance
+    _events_cache: tuple | None = field(default=None, repr=False, compare=False)
 
     @property
     def slope_rad(self) -> float:
@@ -149,17 +152,16 @@ class WalkerSimulator:
             timed = self.pending_timed_impulses
             if timed and timed[0][0] < seg_end:
                 seg_end = max(timed[0][0], self.time)
-            observer = self._sample_clearance if self.phase is Phase.TO_STRIKE else None
-            self._seg_start = self.time
-            res = integrate(
+            res, trace = integrate_traced(
                 self.state,
                 seg_end - self.time,
                 self.slope_rad,
                 tau,
                 self._events(),
                 self.max_substep,
-                observer,
             )
+            if self.phase is Phase.TO_STRIKE and len(trace):
+                self._swing_traces.append((self.time, trace))
             self.hip_work_step += hip_work_tick(tau, self.state.phi, res.state.phi)
             self.state = res.state
             if res.event is None:
@@ -189,37 +191,44 @@ class WalkerSimulator:
         return out
 
     def _events(self) -> tuple[Event, ...]:
-        slope = self.slope_rad
-
-        def flight(s: WalkerState) -> float:
-            return -admissibility_margin(s.theta, s.theta_dot, slope)[1]
-
+        key = (self.phase, self.slope_rad)
+        cached = self._events_cache
+        if cached is not None and cached[0] == key:
+            return cached[1]
+        slope = key[1]
         common = (
-            Event(FallReason.FELL_BACKWARD.value, ev.fell_backward, +1),
-            Event(FallReason.FLIGHT.value, flight, +1),
+            ev.watch(FallReason.FELL_BACKWARD.value, ev.fell_backward),
+            ev.watch_flight(FallReason.FLIGHT.value, slope),
         )
+        events: tuple[Event, ...]
         if self.phase is Phase.TO_MID_STANCE:
-            return (Event("mid_stance", ev.mid_stance, +1), *common)
-        return (
-            Event("strike", ev.swing_foot_contact, +1),
-            *common,
-            Event(FallReason.NO_HEEL_STRIKE.value, ev.hip_down, +1),
-        )
-
-    def _sample_clearance(self, elapsed: float, s: WalkerState) -> None:
-        if s.phi < 0.0 and s.phi - 2.0 * s.theta < 0.0:
-            self._clearance_samples.append(
-                (self._seg_start + elapsed, swing_foot_height(s.theta, s.phi))
+            events = (ev.watch("mid_stance", ev.mid_stance), *common)
+        else:
+            events = (
+                ev.watch("strike", ev.swing_foot_contact),
+                *common,
+                ev.watch(FallReason.NO_HEEL_STRIKE.value, ev.hip_down),
             )
+        self._events_cache = (key, events)
+        return events
 
     def _min_clearance(self, strike_time: float) -> float:
-        samples = self._clearance_samples
-        if not samples:
+        if not self._swing_traces:
             return math.nan
-        t0 = samples[0][0]
+        t = np.concatenate([t0 + tr[:, 0] for t0, tr in self._swing_traces])
+        rows = np.concatenate([tr for _, tr in self._swing_traces])
+        theta, phi = rows[:, 1], rows[:, 3]
+        ahead = (phi < 0.0) & (phi - 2.0 * theta < 0.0)  # swing foot ahead and above the ground
+        if not ahead.any():
+            return math.nan
+        t, theta, phi = t[ahead], theta[ahead], phi[ahead]
+        t0 = t[0]
         span = strike_time - t0
-        inner = [h for t, h in samples if t0 + 0.05 * span <= t <= strike_time - 0.05 * span]
-        return min(inner) if inner else math.nan
+        inner = (t >= t0 + 0.05 * span) & (t <= strike_time - 0.05 * span)
+        if not inner.any():
+            return math.nan
+        theta, phi = theta[inner], phi[inner]
+        return float(np.min(np.cos(theta) - np.cos(theta - phi)))  # swing_foot_height
 
     def _strike(self) -> FootStrikeEvent:
         before = self.state
@@ -243,7 +252,7 @@ class WalkerSimulator:
         self.state = after
         self.phase = Phase.TO_MID_STANCE
         self.push_off = 0.0
-        self._clearance_samples = []
+        self._swing_traces = []
         return event
 
     def _mid_stance_reached(self) -> list[SimEvent]:

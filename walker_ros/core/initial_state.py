@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import math
 
-from walker_ros.core.events import mid_stance
-from walker_ros.core.integrator import Event, integrate
+from walker_ros.core.events import mid_stance, watch
+from walker_ros.core.integrator import integrate
 from walker_ros.core.model import WalkerState
 from walker_ros.core.nominal_gait import nominal_gait
 from walker_ros.core.poincare import NoGait, passive_gait
@@ -19,7 +19,7 @@ def swing_state_at_mid_stance(
     push-off: start just after its strike and let the swing leg move passively to mid-stance."""
     tdp = theta_dot_after_strike(theta_dot_mid, phi_strike, push_off, slope_rad)
     start = WalkerState(-0.5 * phi_strike, tdp, -phi_strike, (1.0 - math.cos(phi_strike)) * tdp)
-    res = integrate(start, 50.0, slope_rad, 0.0, (Event("mid", mid_stance, +1),))
+    res = integrate(start, 50.0, slope_rad, 0.0, (watch("mid", mid_stance),))
     if res.event != "mid":
         raise ValueError("that gait does not reach mid-stance")
     return res.state.phi, res.state.phi_dot

@@ -4,14 +4,22 @@ Events are located to integration precision: when an event function changes sign
 the crossing is refined by re-integrating a single step of variable size from the sub-step start
 (Illinois regula falsi on the step size), so the event lies on the discrete solution itself, not on
 a sub-step boundary. Hip torque is constant over a call (zero-order hold of one control tick).
+
+Events that carry a kernel ``code`` (the ones in ``events.py``) are integrated by the compiled
+kernel of ``rk4_kernel.py``, the same algorithm operation for operation; any other event function
+runs in the Python loop below.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Callable
+from functools import lru_cache
 from typing import NamedTuple
 
+import numpy as np
+
+from walker_ros.core import rk4_kernel
 from walker_ros.core.model import WalkerState
 
 #: Largest sub-step in dimensionless time. With the classical RK4 this gives about 1e-12 global
@@ -27,6 +35,7 @@ class Event(NamedTuple):
     name: str
     func: EventFunction
     direction: int
+    code: int | None = None  # rk4_kernel code of ``func``, if it is one of the coded events
 
 
 class SegmentResult(NamedTuple):
@@ -122,6 +131,69 @@ def integrate(
     reproducible bit for bit. Returns the state, the time elapsed and the event name (or None).
     ``observer(elapsed, state)``, when given, sees the state at every sub-step end.
     """
+    if duration <= 0.0:
+        return SegmentResult(state, 0.0, None)
+    args = _kernel_args(events)
+    if args is not None:
+        res, trace = _compiled(
+            state, duration, slope_rad, tau, events, max_substep, observer is not None, args
+        )
+        if observer is not None:
+            for e, th, thd, ph, phd in trace.tolist():
+                observer(e, WalkerState(th, thd, ph, phd))
+        return res
+    return integrate_python(state, duration, slope_rad, tau, events, max_substep, observer)
+
+
+@lru_cache(maxsize=256)
+def _kernel_args(events: tuple[Event, ...]) -> tuple[tuple[int, ...], tuple[int, ...]] | None:
+    """The kernel's (codes, directions) for ``events``, or None if one of them has no code."""
+    if not rk4_kernel.AVAILABLE or any(ev.code is None for ev in events):
+        return None
+    if not events:
+        return (rk4_kernel.NONE,), (1,)
+    return tuple(ev.code for ev in events), tuple(ev.direction for ev in events)  # type: ignore[misc]
+
+
+def _compiled(state, duration, slope_rad, tau, events, max_substep, record, args):
+    codes, dirs = args
+    th, thd, ph, phd, elapsed, hit, trace = rk4_kernel.integrate(  # type: ignore[call-arg]
+        *state, duration, slope_rad, tau, codes, dirs, max_substep, record
+    )
+    name = events[hit].name if hit >= 0 else None
+    return SegmentResult(WalkerState(th, thd, ph, phd), elapsed, name), trace
+
+
+def integrate_traced(
+    state: WalkerState,
+    duration: float,
+    slope_rad: float,
+    tau: float,
+    events: tuple[Event, ...] = (),
+    max_substep: float = DEFAULT_MAX_SUBSTEP,
+) -> tuple[SegmentResult, np.ndarray]:
+    """``integrate``, plus the rows (elapsed, theta, theta_dot, phi, phi_dot) after every completed
+    sub-step (what ``observer`` would see) as one array."""
+    args = _kernel_args(events)
+    if duration > 0.0 and args is not None:
+        return _compiled(state, duration, slope_rad, tau, events, max_substep, True, args)
+    rows: list[tuple[float, ...]] = []
+    res = integrate_python(
+        state, duration, slope_rad, tau, events, max_substep, lambda e, s: rows.append((e, *s))
+    )
+    return res, np.array(rows, dtype=float).reshape(-1, 5)
+
+
+def integrate_python(
+    state: WalkerState,
+    duration: float,
+    slope_rad: float,
+    tau: float,
+    events: tuple[Event, ...] = (),
+    max_substep: float = DEFAULT_MAX_SUBSTEP,
+    observer: Callable[[float, WalkerState], None] | None = None,
+) -> SegmentResult:
+    """``integrate`` in plain Python, for any event functions (the reference of the kernel)."""
     if duration <= 0.0:
         return SegmentResult(state, 0.0, None)
     n = max(1, math.ceil(duration / max_substep - 1e-9))

@@ -16,7 +16,7 @@ import numpy as np
 
 from walker_ros.core import events as ev
 from walker_ros.core.impact import heel_strike
-from walker_ros.core.integrator import Event, integrate
+from walker_ros.core.integrator import integrate
 from walker_ros.core.model import WalkerState
 
 #: Sub-step for passive gait computations (finer than the closed loop's: fixed points to 1e-12).
@@ -86,7 +86,7 @@ def passive_step(
         _HORIZON,
         slope_rad,
         0.0,
-        (Event("mid", ev.mid_stance, +1), Event("back", ev.fell_backward, +1)),
+        (ev.watch("mid", ev.mid_stance), ev.watch("back", ev.fell_backward)),
         max_substep,
     )
     if seg1.event != "mid":
@@ -97,9 +97,9 @@ def passive_step(
         slope_rad,
         0.0,
         (
-            Event("strike", ev.swing_foot_contact, +1),
-            Event("back", ev.fell_backward, +1),
-            Event("down", ev.hip_down, +1),
+            ev.watch("strike", ev.swing_foot_contact),
+            ev.watch("back", ev.fell_backward),
+            ev.watch("down", ev.hip_down),
         ),
         max_substep,
     )

@@ -2,22 +2,24 @@
 
 The law is computed torque from eq. 4 (tau = model terms - desired phi'') plus PD feedback, held
 for one tick. Because the torque is held constant over a tick, continuous-time computed torque
-tracks the cubic only to O(dt^2). With ``exact_discretisation`` the torque of each tick is instead
-refined with the model (Newton on tau, integrating eq. 4 over the tick with the same integrator as
-the simulator) so that phi lands on the plan at the end of the tick, and in the tick that contains
-the heel strike so that the strike happens at the commanded angle phi_k-. With a perfect model and
-slope estimate the step then goes exactly where the DCLF law put it; with model error or sensor
-noise the refinement is only as good as the model, and the PD terms are what is left.
+tracks the cubic only to O(dt^2). With ``exact_discretisation`` the torque of each tick is
+instead refined with the model (secant iterations on tau, integrating eq. 4 over the tick with
+the simulator's integrator, compiled) so that phi lands on the plan at the end of the tick, and
+in the tick that contains the heel strike so that the strike happens at the commanded angle
+phi_k-. With a perfect model and slope estimate the step then goes exactly where the DCLF law put
+it; with model error or sensor noise the refinement is only as good as the model, and the PD
+terms are what is left.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
+from walker_ros.core import rk4_kernel
 from walker_ros.core.dclf import StepCommand
-from walker_ros.core.events import swing_foot_contact
 from walker_ros.core.hybrid_sim import MidStanceEvent
-from walker_ros.core.integrator import DEFAULT_MAX_SUBSTEP, Event, integrate
+from walker_ros.core.integrator import DEFAULT_MAX_SUBSTEP
 from walker_ros.core.model import WalkerState, phi_ddot_passive_terms
 from walker_ros.core.swing_planner import SwingPlan, plan_swing
 
@@ -37,7 +39,7 @@ class SwingControlParams:
             raise ValueError("torque_limit must be > 0")
 
 
-_STRIKE_EVENTS = (Event("strike", swing_foot_contact, +1),)
+njit = rk4_kernel.njit
 
 
 def computed_torque(
@@ -52,10 +54,6 @@ def computed_torque(
     )
 
 
-def _predict(state: WalkerState, dt: float, slope: float, tau: float, p: SwingControlParams):
-    return integrate(state, dt, slope, tau, _STRIKE_EVENTS, p.max_substep)
-
-
 def tick_torque(
     plan: SwingPlan,
     t: float,
@@ -67,65 +65,81 @@ def tick_torque(
     """Hip torque for the tick [t, t + dt] after mid-stance, given the measured state at t."""
     tau = computed_torque(plan, t, state, slope_rad, p)
     if p.exact_discretisation:
-        tau = _refine(plan, t, dt, state, slope_rad, tau, p)
+        tau = refine_torque(
+            *state,
+            dt,
+            slope_rad,
+            tau,
+            plan.reference(t + dt)[0],
+            plan.phi_strike,
+            10.0 * p.torque_limit,
+            p.max_substep,
+        )
     return max(-p.torque_limit, min(p.torque_limit, tau))
 
 
-def _secant(fn, tau0: float, scale: float, limit: float) -> float | None:
-    """Secant iterations on a scalar miss function; ``fn`` returns None where it is undefined."""
-    m0 = fn(tau0)
-    if m0 is None:
-        return None
+_STRIKE = (rk4_kernel.SWING_FOOT_CONTACT,)
+_UP = (1,)
+
+
+@njit(cache=True, nogil=True)
+def _miss(th, thd, ph, phd, horizon, slope, tau, target, at_strike, max_substep):
+    """phi minus its target after ``horizon`` with ``tau`` held: at the tick end (no strike
+    before it) or at the strike (``at_strike``); NaN where that target does not exist."""
+    res = rk4_kernel.integrate(
+        th, thd, ph, phd, horizon, slope, tau, _STRIKE, _UP, max_substep, False
+    )
+    struck = res[5] >= 0
+    if struck != at_strike:
+        return math.nan
+    return res[2] - target
+
+
+@njit(cache=True, nogil=True)
+def _secant(th, thd, ph, phd, horizon, slope, target, at_strike, tau0, scale, limit, sub):
+    """Secant iterations on the miss in torque; returns (converged, tau)."""
+    m0 = _miss(th, thd, ph, phd, horizon, slope, tau0, target, at_strike, sub)
+    if math.isnan(m0):
+        return False, tau0
     if abs(m0) < 1e-14:
-        return tau0
+        return True, tau0
     tau1 = tau0 + m0 / scale
     for _ in range(20):
-        m1 = fn(tau1)
-        if m1 is None:  # stepped out of the region where the target exists: back off
+        m1 = _miss(th, thd, ph, phd, horizon, slope, tau1, target, at_strike, sub)
+        if math.isnan(m1):  # stepped out of the region where the target exists: back off
             tau1 = 0.5 * (tau0 + tau1)
             continue
         if abs(m1) < 1e-14:
-            return tau1
+            return True, tau1
         if m1 == m0 or abs(tau1) > limit:
-            return None
+            return False, tau0
         tau0, tau1, m0 = tau1, tau1 - m1 * (tau1 - tau0) / (m1 - m0), m1
-    return tau1 if abs(m0) < 1e-9 else None
+    return abs(m0) < 1e-9, tau1
 
 
-def _refine(
-    plan: SwingPlan,
-    t: float,
-    dt: float,
-    state: WalkerState,
-    slope: float,
-    tau0: float,
-    p: SwingControlParams,
-) -> float:
-    """Exact discretisation: land phi on the plan at the tick end, or, when the strike is due
-    within this tick or the next, hold one torque over both ticks so that the strike happens at
-    the commanded angle (the next tick then needs only a small correction)."""
-    phi_end_des = plan.reference(t + dt)[0]
-    limit = 10.0 * p.torque_limit
-
-    def strike_miss(tau: float) -> float | None:
-        res = _predict(state, 2.0 * dt, slope, tau, p)
-        return res.state.phi - plan.phi_strike if res.event == "strike" else None
-
-    def end_miss(tau: float) -> float | None:
-        res = _predict(state, dt, slope, tau, p)
-        return None if res.event == "strike" else res.state.phi - phi_end_des
-
-    first = _predict(state, dt, slope, tau0, p)
-    if first.event != "strike":
-        tau = _secant(end_miss, tau0, 0.5 * dt * dt, limit)
-        if tau is not None:
-            nxt = _predict(state, 2.0 * dt, slope, tau, p)
-            if nxt.event != "strike":
+@njit(cache=True, nogil=True)
+def refine_torque(th, thd, ph, phd, dt, slope, tau0, phi_end_des, phi_strike, limit, sub):
+    """Exact discretisation (compiled): the torque that lands phi on the plan at the tick end, or,
+    when the strike is due within this tick or the next, one torque held over both ticks so that
+    the strike happens at the commanded angle (the next tick then needs only a small correction).
+    Integrates eq. 4 with the simulator's own integrator; ``limit`` bounds the search."""
+    first = rk4_kernel.integrate(th, thd, ph, phd, dt, slope, tau0, _STRIKE, _UP, sub, False)
+    if first[5] < 0:
+        ok, tau = _secant(
+            th, thd, ph, phd, dt, slope, phi_end_des, False, tau0, 0.5 * dt * dt, limit, sub
+        )
+        if ok:
+            nxt = rk4_kernel.integrate(
+                th, thd, ph, phd, 2.0 * dt, slope, tau, _STRIKE, _UP, sub, False
+            )
+            if nxt[5] < 0:
                 return tau
             tau0 = tau
     # The strike is due within two ticks: aim the strike itself (phi moves ~ -t^2/2 per torque).
-    tau = _secant(strike_miss, tau0, 2.0 * dt * dt, limit)
-    return tau if tau is not None else tau0
+    ok, tau = _secant(
+        th, thd, ph, phd, 2.0 * dt, slope, phi_strike, True, tau0, 2.0 * dt * dt, limit, sub
+    )
+    return tau if ok else tau0
 
 
 class SwingController:

@@ -24,11 +24,12 @@ class SlopeProfile:
         steps = [s for s, _ in self.changes]
         if steps != sorted(steps) or len(set(steps)) != len(steps):
             raise ValueError("slope profile steps must be strictly increasing")
+        object.__setattr__(self, "_starts", tuple(steps))
 
     @classmethod
     def constant(cls, slope_rad: float) -> SlopeProfile:
         return cls(((0, float(slope_rad)),))
 
     def slope_at_step(self, step: int) -> float:
-        i = bisect_right([s for s, _ in self.changes], step) - 1
+        i = bisect_right(self._starts, step) - 1  # type: ignore[attr-defined]
         return self.changes[max(i, 0)][1]

@@ -316,8 +316,9 @@ class SimNode(WalkerNode):
             for pub in (self.pub_js, self.pub_clock, self.pub_markers):
                 pub.wait_for_all_acked(Duration(seconds=1.0))
         stamp = self.ts.tick_stamp(req.tick)
-        self.pub_clock.publish(Clock(clock=stamp))
+        # The joint state first: the controllers start on it while /clock and markers go out.
         self.pub_js.publish(joint_state_msg(stamp, req.measured, self.tau))
+        self.pub_clock.publish(Clock(clock=stamp))
         if self.marker_every and req.tick % self.marker_every == 0:
             sim = self.runner.sim
             pz = pose(self.feet.stance_foot, sim.state, sim.slope_rad)
