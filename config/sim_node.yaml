@@ -16,4 +16,4 @@
     start_timeout_s: 60.0
     exit_when_done: true
     on_fall: stop               # stop | reset
-    ack_every_ticks: 25         # back-pressure: the recorder never loses a joint state
+    ack_every_ticks: 1000       # back-pressure (<= the 2000-deep history): the recorder never loses a tick

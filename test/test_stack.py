@@ -121,7 +121,7 @@ def test_push_from_walker_push_is_rejected_at_the_dclf_rate(tmp_path, ros_graph)
 
     scn = write_scenario(
         tmp_path / "walk.yaml",
-        "name: walk\nsteps: 22\nlambda: 0.4\nslope: 0.009\nreference: fixed\ncontrol: dclf\n",
+        "name: walk\nsteps: 34\nlambda: 0.4\nslope: 0.009\nreference: fixed\ncontrol: dclf\n",
     )
     seen: list[int] = []
     ros_graph.node.create_subscription(
@@ -135,7 +135,7 @@ def test_push_from_walker_push_is_rejected_at_the_dclf_rate(tmp_path, ros_graph)
     proc = start_stack(bag, scn, extra_params=rate)
     try:
         ros_graph.spin_until(lambda: seen and max(seen) >= 1, 120, "the stack walking")
-        at = max(seen) + 7  # walker_push needs a few seconds to start and match
+        at = max(seen) + 12  # walker_push needs a few seconds to start and match
         push = subprocess.run(
             [PYTHON, "-m", "walker_ros.cli.push", "--impulse", "0.025", "--at-step", str(at)],
             capture_output=True,
@@ -157,7 +157,7 @@ def test_push_from_walker_push_is_rejected_at_the_dclf_rate(tmp_path, ros_graph)
     assert all(mids[k].impulse_applied == 0.0 for k in mids if k != at)
     v = {k: (mids[k].theta_dot_true - refs[k]) ** 2 for k in refs}
     assert v[at] > 1e-4  # the push moved the walker well off its gait
-    ratios = [v[k + 1] / v[k] for k in range(at, 22) if v[k] > 1e-14 and k + 1 in v]
+    ratios = [v[k + 1] / v[k] for k in range(at, 34) if v[k] > 1e-14 and k + 1 in v]
     assert len(ratios) >= 4
     for r in ratios:
         assert r == pytest.approx(0.6, abs=1e-6)

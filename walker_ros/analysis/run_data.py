@@ -232,6 +232,9 @@ def _ticks_from_joint_states(js_rows: list[tuple], rate: float, leg: float, g: f
         z = np.zeros(0)
         return Ticks(z, z, z, z, z, z, z)
     a = np.array(js_rows, dtype=float)
+    # A joint state sim_node re-sent while it waited for a restarted controller is a duplicate.
+    _, first = np.unique(a[:, 0], return_index=True)
+    a = a[np.sort(first)]
     tick = np.rint(a[:, 0] * rate / 1e9)
     dt = math.sqrt(g / leg) / rate
     tau = np.append(a[1:, 5], 0.0)  # each joint state carries the torque of the tick before it

@@ -15,6 +15,7 @@ from sensor_msgs.msg import JointState
 
 from walker_ros.core.closed_loop import control_tick
 from walker_ros.core.model import WalkerState
+from walker_ros.ros import fixed_cdr
 
 JOINT_NAMES = ["stance_leg", "hip"]  # theta (from the slope normal) and phi (inter-leg angle)
 
@@ -43,11 +44,17 @@ class TimeScale:
     def tick_seconds(self) -> float:
         return 1.0 / self.control_rate_hz
 
+    def tick_ns(self, tick: int) -> int:
+        return round(tick * 1e9 / self.control_rate_hz)
+
     def tick_stamp(self, tick: int) -> Time:
-        return ns_to_time(round(tick * 1e9 / self.control_rate_hz))
+        return ns_to_time(self.tick_ns(tick))
+
+    def tick_of_ns(self, ns: int) -> int:
+        return round(ns * self.control_rate_hz / 1e9)
 
     def tick_of_stamp(self, stamp: Time) -> int:
-        return round(time_to_ns(stamp) * self.control_rate_hz / 1e9)
+        return self.tick_of_ns(time_to_ns(stamp))
 
     def stamp(self, t_dimensionless: float) -> Time:
         return ns_to_time(round(t_dimensionless * self.seconds_per_unit * 1e9))
@@ -70,6 +77,25 @@ def joint_state_msg(stamp: Time, s: WalkerState, hip_effort: float) -> JointStat
     msg.velocity = [s.theta_dot, s.phi_dot]
     msg.effort = [0.0, hip_effort]
     return msg
+
+
+#: The walker's joint states as serialized bytes (see fixed_cdr): slots (sec, nanosec, theta, phi,
+#: theta', phi', stance effort 0, hip effort).
+JOINT_STATE_CDR = fixed_cdr.joint_state_layout(JOINT_NAMES, "slope")
+
+
+def joint_state_bytes(stamp_ns: int, s: WalkerState, hip_effort: float) -> bytes:
+    """``serialize_message(joint_state_msg(...))``, without building the message."""
+    sec, nsec = divmod(stamp_ns, 1_000_000_000)
+    return JOINT_STATE_CDR.pack(sec, nsec, s.theta, s.phi, s.theta_dot, s.phi_dot, 0.0, hip_effort)
+
+
+def walker_state_from_joint_state_cdr(values: tuple) -> tuple[int, WalkerState]:
+    """(stamp ns, state) from ``JOINT_STATE_CDR.unpack`` values; ``ValueError`` if not finite."""
+    sec, nsec, th, ph, thd, phd = values[:6]
+    if not all(math.isfinite(v) for v in (th, ph, thd, phd)):
+        raise ValueError(f"non-finite joint values {[th, ph, thd, phd]}")
+    return sec * 1_000_000_000 + nsec, WalkerState(th, thd, ph, phd)
 
 
 def walker_state_from_joint_state(msg: JointState) -> WalkerState:

@@ -78,11 +78,25 @@ class WalkerNode(Node):
         return CountingPublisher(pub, self.counters)
 
     # -- input --------------------------------------------------------------------------------
-    def subscribe(self, msg_type, topic: str, callback: Callable[[Any], None], profile) -> None:
+    def subscribe(
+        self,
+        msg_type,
+        topic: str,
+        callback: Callable[[Any], None],
+        profile,
+        fast: tuple[Callable[[bytes], tuple | None], Callable[[tuple], None]] | None = None,
+    ) -> None:
         """Subscribe to serialized bytes and deserialize here, so bytes that are not a valid
-        ``msg_type`` are rejected and counted instead of stopping the node."""
+        ``msg_type`` are rejected and counted instead of stopping the node. ``fast`` is an
+        optional (reader, callback) pair tried first: a ``fixed_cdr`` layout's ``unpack`` and what
+        to call with its values; bytes it does not recognise take the general path."""
 
         def on_bytes(data: bytes) -> None:
+            if fast is not None:
+                values = fast[0](data)
+                if values is not None:
+                    fast[1](values)
+                    return
             try:
                 msg = deserialize_message(data, msg_type)
             except Exception as exc:  # any decoding failure is the sender's fault

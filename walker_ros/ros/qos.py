@@ -4,12 +4,16 @@
   reliable, transient-local, last 10. Nothing may be lost in lockstep, and a node that joins late
   or is restarted gets the recent events and can resume; every consumer matches events by step,
   so a replayed old one is ignored.
-- ``CONTROL`` (joint states, hip torque): reliable, transient-local, last 50 - a restarted
-  controller sees the latest joint state at once and answers it, which restarts the lockstep.
+- ``CONTROL`` (joint states, hip torque): reliable, volatile, last ``LOCKSTEP_DEPTH``. The
+  depth is the writer's buffer for a reader that lags (the recorder): sim_node waits for every
+  reader's acknowledgement once per ``ack_every_ticks`` (<= the depth), so nothing is ever
+  overwritten unread, and waiting that seldom costs ~1 % instead of ~45 % (every 25 ticks with a
+  depth of 50). Volatile, because a restarted controller must not get thousands of old ticks:
+  sim_node re-sends the pending joint state while it waits, which restarts the lockstep.
 - ``DISTURBANCE``: reliable but volatile: a push must never be re-delivered to a late joiner.
-- ``CLOCK``: reliable, volatile, last 50 (matches reliable and best-effort /clock readers; the
-  depth lets the recorder lag a little without a loss).
-- ``MARKERS`` and ``DIAGNOSTICS``: reliable, volatile, shallow (viewers want the latest).
+- ``CLOCK`` and ``MARKERS``: reliable, volatile, last ``LOCKSTEP_DEPTH`` (acknowledged like the
+  joint states; they match reliable and best-effort readers, which keep their own depth).
+- ``DIAGNOSTICS``: reliable, volatile, shallow (viewers want the latest).
 """
 
 from __future__ import annotations
@@ -26,11 +30,14 @@ def _profile(depth: int, durability: DurabilityPolicy) -> QoSProfile:
     )
 
 
+#: History of the per-tick topics: how far a reader may lag before the sim waits for it.
+LOCKSTEP_DEPTH = 2000
+
 EVENTS = _profile(10, DurabilityPolicy.TRANSIENT_LOCAL)
-CONTROL = _profile(50, DurabilityPolicy.TRANSIENT_LOCAL)
+CONTROL = _profile(LOCKSTEP_DEPTH, DurabilityPolicy.VOLATILE)
 DISTURBANCE = _profile(10, DurabilityPolicy.VOLATILE)
-CLOCK = _profile(50, DurabilityPolicy.VOLATILE)
-MARKERS = _profile(10, DurabilityPolicy.VOLATILE)
+CLOCK = _profile(LOCKSTEP_DEPTH, DurabilityPolicy.VOLATILE)
+MARKERS = _profile(LOCKSTEP_DEPTH, DurabilityPolicy.VOLATILE)
 DIAGNOSTICS = _profile(10, DurabilityPolicy.VOLATILE)
 
 # Topic names, relative to the node namespace (default /walker), except the absolute ones.

@@ -38,8 +38,8 @@ from walker_ros.core.kinematics import FootTrack, pose
 from walker_ros.core.scenario import ScenarioError, load_scenario
 from walker_ros.core.sensors import SensorModel
 from walker_ros.core.sim_runner import MidStanceReport, SimRunner, StrikeReport, TickRequest
-from walker_ros.ros import qos
-from walker_ros.ros.convert import TimeScale, joint_state_msg, step_command_problem
+from walker_ros.ros import fixed_cdr, qos
+from walker_ros.ros.convert import TimeScale, joint_state_bytes, ns_to_time, step_command_problem
 from walker_ros.ros.markers import walker_markers
 from walker_ros.ros.node_base import WalkerNode, run_node
 from walker_ros.ros.params import (
@@ -53,6 +53,7 @@ from walker_ros.ros.params import (
 from walker_ros.ros.paths import scenario_path, shipped_scenarios
 
 EXIT_FELL = 3
+REASK_S = 0.5  # lockstep: re-send the pending joint state after this long without its torque
 
 
 class SimNode(WalkerNode):
@@ -103,10 +104,11 @@ class SimNode(WalkerNode):
         ),
         ParamSpec(
             "ack_every_ticks",
-            25,
+            1000,
             "lockstep: every this many ticks wait until every subscriber (the recorder) has "
-            "acknowledged the joint states and /clock, so a slow reader loses nothing (0: never)",
-            (0, 1_000_000),
+            "acknowledged the joint states, /clock and markers; at most their history depth, so "
+            "a slow reader loses nothing (0: never wait)",
+            (0, qos.LOCKSTEP_DEPTH),
         ),
     )
 
@@ -149,7 +151,9 @@ class SimNode(WalkerNode):
         self.last_mid_step = -1
         self.late_ticks = 0
         self.late_commands = 0
-        self.latest_torque: HipTorque | None = None
+        self.latest_torque: tuple[int, float] | None = None  # (tick, effort) of the last answer
+        self.pending_js: bytes | None = None  # the joint state whose torque is awaited
+        self.asked_at = 0.0
         self.marker_every = (
             max(1, round(p["control_rate_hz"] / p["marker_rate_hz"]))
             if p["marker_rate_hz"] > 0
@@ -164,7 +168,13 @@ class SimNode(WalkerNode):
         self.pub_fall = self.publisher(Fall, qos.FALL, qos.EVENTS)
         self.pub_terrain = self.publisher(Terrain, qos.TERRAIN, qos.EVENTS)
         self.pub_markers = self.publisher(MarkerArray, qos.MARKERS_TOPIC, qos.MARKERS)
-        self.subscribe(HipTorque, qos.HIP_TORQUE, self.on_torque, qos.CONTROL)
+        self.subscribe(
+            HipTorque,
+            qos.HIP_TORQUE,
+            self.on_torque,
+            qos.CONTROL,
+            fast=(fixed_cdr.HIP_TORQUE.unpack, lambda v: self.torque_answer(*v[2:])),
+        )
         self.subscribe(StepCommand, qos.STEP_COMMAND, self.on_step_command, qos.EVENTS)
         self.subscribe(Disturbance, qos.DISTURBANCE_TOPIC, self.on_disturbance, qos.DISTURBANCE)
         self.start_timer = self.wall_timer(0.1, self.try_start)
@@ -264,8 +274,15 @@ class SimNode(WalkerNode):
         what = self.waiting
         if what not in ("torque", "command"):
             return
+        now = time.monotonic()
+        if what == "torque" and self.pending_js is not None and now - self.asked_at >= REASK_S:
+            # A controller that (re)started after the joint state went out never saw it (the
+            # topic is volatile): ask again. Duplicates are harmless (same tick, same answer).
+            self.pub_js.publish(self.pending_js)
+            self.asked_at = now
+            self.counters["joint states re-sent"] += 1
         limit = self.p["command_timeout_s"]
-        if limit <= 0.0 or time.monotonic() - self.wait_since < limit:
+        if limit <= 0.0 or now - self.wait_since < limit:
             return
         self.counters[f"{what} timeouts"] += 1
         step = self.runner.sim.step
@@ -294,9 +311,9 @@ class SimNode(WalkerNode):
         if self.req is not None:
             if self.controlled:
                 t = self.latest_torque
-                if t is None or t.tick != self.req.tick:
+                if t is None or t[0] != self.req.tick:
                     self.late_ticks += 1
-                self.tau = t.effort if t is not None else 0.0
+                self.tau = t[1] if t is not None else 0.0
             while self.runner.sim.time < self.runner.tick_end and self.waiting != "done":
                 self.handle_reports(self.runner.advance(self.tau))
                 if self.exit_code is not None:
@@ -315,13 +332,17 @@ class SimNode(WalkerNode):
             # Back-pressure: a reader that lags more than the history depth would lose samples.
             for pub in (self.pub_js, self.pub_clock, self.pub_markers):
                 pub.wait_for_all_acked(Duration(seconds=1.0))
-        stamp = self.ts.tick_stamp(req.tick)
+        ns = self.ts.tick_ns(req.tick)
         # The joint state first: the controllers start on it while /clock and markers go out.
-        self.pub_js.publish(joint_state_msg(stamp, req.measured, self.tau))
-        self.pub_clock.publish(Clock(clock=stamp))
+        # Both go out as serialized bytes (fixed_cdr: the same bytes, without message objects).
+        js = joint_state_bytes(ns, req.measured, self.tau)
+        self.pub_js.publish(js)
+        self.pending_js, self.asked_at = js, time.monotonic()
+        self.pub_clock.publish(fixed_cdr.CLOCK.pack(*divmod(ns, 1_000_000_000)))
         if self.marker_every and req.tick % self.marker_every == 0:
             sim = self.runner.sim
             pz = pose(self.feet.stance_foot, sim.state, sim.slope_rad)
+            stamp = ns_to_time(ns)
             self.pub_markers.publish(walker_markers(stamp, pz, sim.slope_rad, self.ts.leg_length_m))
 
     def handle_reports(self, reports) -> None:
@@ -454,20 +475,23 @@ class SimNode(WalkerNode):
 
     # -- input --------------------------------------------------------------------------------
     def on_torque(self, msg: HipTorque) -> None:
-        if not math.isfinite(msg.effort) or abs(msg.effort) > self.p["max_hip_torque"]:
-            self.reject(qos.HIP_TORQUE, f"effort {msg.effort} outside +-{self.p['max_hip_torque']}")
+        self.torque_answer(msg.tick, msg.step, msg.swing_active, msg.effort)
+
+    def torque_answer(self, tick: int, step: int, swing_active: bool, effort: float) -> None:
+        if not math.isfinite(effort) or abs(effort) > self.p["max_hip_torque"]:
+            self.reject(qos.HIP_TORQUE, f"effort {effort} outside +-{self.p['max_hip_torque']}")
             return
-        self.latest_torque = msg
+        self.latest_torque = (tick, effort)
         if self.waiting != "torque" or self.req is None:
             return
-        if msg.tick != self.req.tick:
+        if tick != self.req.tick:
             self.counters["old torque answers"] += 1
             return
         sim = self.runner.sim
-        if msg.step != sim.step or msg.swing_active != (sim.phase is Phase.TO_STRIKE):
+        if step != sim.step or swing_active != (sim.phase is Phase.TO_STRIKE):
             self.counters["stale torque answers"] += 1  # computed before an event arrived
             return
-        self.tau = msg.effort
+        self.tau = effort
         self.resume("torque")
 
     def on_step_command(self, msg: StepCommand) -> None:

@@ -19,8 +19,15 @@ from walker_msgs.msg import FootStrike, HipTorque, MidStance, StepCommand
 from walker_ros.core.model import WalkerState
 from walker_ros.core.step_join import StepJoin
 from walker_ros.core.swing_control import SwingController, SwingControlParams
-from walker_ros.ros import qos
-from walker_ros.ros.convert import TimeScale, step_command_problem, walker_state_from_joint_state
+from walker_ros.ros import fixed_cdr, qos
+from walker_ros.ros.convert import (
+    JOINT_STATE_CDR,
+    TimeScale,
+    step_command_problem,
+    time_to_ns,
+    walker_state_from_joint_state,
+    walker_state_from_joint_state_cdr,
+)
 from walker_ros.ros.node_base import WalkerNode, run_node
 from walker_ros.ros.params import STEP_LIMITS, TIME_SCALE, ParamSpec, check_step_limits
 
@@ -57,14 +64,20 @@ class SwingControllerNode(WalkerNode):
         )
         self.plan_step = -1
         self.struck: set[int] = set()
-        self.latest: tuple[int, WalkerState, object] | None = None  # tick, state, stamp
+        self.latest: tuple[int, WalkerState, int] | None = None  # tick, state, stamp (ns)
         self.answered: tuple[int, int, bool] | None = None  # tick, step, swing_active
         self.join = StepJoin("command", {"mid": 0})
         self.pub = self.publisher(HipTorque, qos.HIP_TORQUE, qos.CONTROL)
         self.subscribe(StepCommand, qos.STEP_COMMAND, self.on_command, qos.EVENTS)
         self.subscribe(MidStance, qos.MID_STANCE, self.on_mid, qos.EVENTS)
         self.subscribe(FootStrike, qos.FOOT_STRIKE, self.on_strike, qos.EVENTS)
-        self.subscribe(JointState, qos.JOINT_STATES, self.on_joint_state, qos.CONTROL)
+        self.subscribe(
+            JointState,
+            qos.JOINT_STATES,
+            self.on_joint_state,
+            qos.CONTROL,
+            fast=(JOINT_STATE_CDR.unpack, self.on_joint_state_cdr),
+        )
 
     def on_command(self, msg: StepCommand) -> None:
         problem = step_command_problem(msg, self.p)
@@ -103,8 +116,19 @@ class SwingControllerNode(WalkerNode):
         except ValueError as exc:
             self.reject(qos.JOINT_STATES, str(exc))
             return
-        tick = self.ts.tick_of_stamp(msg.header.stamp)
-        self.latest = (tick, state, msg.header.stamp)
+        self.joint_state(time_to_ns(msg.header.stamp), state)
+
+    def on_joint_state_cdr(self, values: tuple) -> None:
+        """The sim's joint states, read straight from their bytes (fixed_cdr)."""
+        try:
+            ns, state = walker_state_from_joint_state_cdr(values)
+        except ValueError as exc:
+            self.reject(qos.JOINT_STATES, str(exc))
+            return
+        self.joint_state(ns, state)
+
+    def joint_state(self, stamp_ns: int, state: WalkerState) -> None:
+        self.latest = (self.ts.tick_of_ns(stamp_ns), state, stamp_ns)
         self.answer()
 
     def tags(self) -> tuple[int, bool]:
@@ -123,12 +147,11 @@ class SwingControllerNode(WalkerNode):
 
     def answer(self) -> None:
         assert self.latest is not None
-        tick, state, stamp = self.latest
+        tick, state, stamp_ns = self.latest
         step, active = self.tags()
         effort = self.swing.torque(tick * self.dt, self.dt, state) if active else 0.0
-        out = HipTorque(tick=tick, step=step, swing_active=active, effort=effort)
-        out.header.stamp = stamp
-        self.pub.publish(out)
+        sec, nsec = divmod(stamp_ns, 1_000_000_000)
+        self.pub.publish(fixed_cdr.HIP_TORQUE.pack(sec, nsec, tick, step, active, effort))
         self.answered = (tick, step, active)
 
 
