@@ -29,10 +29,12 @@ def pingpong(seconds: float = 4.0) -> float:
         pong.wait(10)
 
 
-def lockstep(report) -> None:
+def lockstep(report, steps: int = 40) -> None:
+    """40 steps (~10,000 ticks, a few seconds): long enough that the first second after the
+    graph connects (the recorder fetching every node's parameters) does not dominate."""
     base = pingpong()
     with tempfile.TemporaryDirectory() as d:
-        r = run_stack(scenario(WALK.format(steps=12)), Path(d) / "bag")
+        r = run_stack(scenario(WALK.format(steps=steps)), Path(d) / "bag")
     ticks_s = int(r["ticks"]) / float(r["wall"])
     ratio = ticks_s / base
     report(

@@ -72,3 +72,23 @@ def test_non_finite_joint_values_are_rejected():
     bad = joint_state_bytes(0, WalkerState(math.nan, -0.3, 0.1, 0.0), 0.0)
     with pytest.raises(ValueError, match="non-finite"):
         walker_state_from_joint_state_cdr(JOINT_STATE_CDR.unpack(bad))
+
+
+@pytest.mark.parametrize("leg_length_m", [1.0, 0.37])
+def test_marker_bytes_are_the_marker_array(leg_length_m):
+    import numpy as np
+    from visualization_msgs.msg import MarkerArray
+
+    from walker_ros.core.kinematics import FootTrack, pose
+    from walker_ros.ros.markers import MarkerBytes, walker_markers
+
+    enc = MarkerBytes(leg_length_m)
+    rng = np.random.default_rng(5)
+    feet = FootTrack()
+    for ns in STAMPS:
+        s = WalkerState(*rng.uniform(-0.4, 0.4, 4))
+        slope = float(rng.uniform(-0.05, 0.05))
+        pz = pose(feet.stance_foot, s, slope)
+        ref = walker_markers(ns_to_time(ns), pz, slope, leg_length_m)
+        ref = deserialize_message(serialize_message(ref), MarkerArray)  # colours are float32
+        assert deserialize_message(enc.encode(ns, pz, slope), MarkerArray) == ref

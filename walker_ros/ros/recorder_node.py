@@ -122,8 +122,12 @@ class RecorderNode(WalkerNode):
             return
         reliable = all(i.qos_profile.reliability == ReliabilityPolicy.RELIABLE for i in pubs)
         latched = all(i.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL for i in pubs)
+        # Reliable topics are read with KEEP_ALL: when the recorder lags, its reader stops
+        # acknowledging instead of dropping the oldest, the samples wait in the publisher's
+        # history, and sim_node's acknowledgement waits slow the simulation down to the
+        # recorder's pace (lockstep). Best-effort topics get a queue of queue_depth.
         profile = QoSProfile(
-            history=HistoryPolicy.KEEP_LAST,
+            history=HistoryPolicy.KEEP_ALL if reliable else HistoryPolicy.KEEP_LAST,
             depth=self.p["queue_depth"],
             reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
             durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE,

@@ -39,8 +39,8 @@ from walker_ros.core.scenario import ScenarioError, load_scenario
 from walker_ros.core.sensors import SensorModel
 from walker_ros.core.sim_runner import MidStanceReport, SimRunner, StrikeReport, TickRequest
 from walker_ros.ros import fixed_cdr, qos
-from walker_ros.ros.convert import TimeScale, joint_state_bytes, ns_to_time, step_command_problem
-from walker_ros.ros.markers import walker_markers
+from walker_ros.ros.convert import TimeScale, joint_state_bytes, step_command_problem
+from walker_ros.ros.markers import MarkerBytes
 from walker_ros.ros.node_base import WalkerNode, run_node
 from walker_ros.ros.params import (
     SENSOR_NOISE,
@@ -160,6 +160,7 @@ class SimNode(WalkerNode):
             else 0
         )
         self.t_wall_start = math.nan
+        self.marker_bytes = MarkerBytes(self.ts.leg_length_m)
 
         self.pub_clock = self.publisher(Clock, qos.CLOCK_TOPIC, qos.CLOCK)
         self.pub_js = self.publisher(JointState, qos.JOINT_STATES, qos.CONTROL)
@@ -331,7 +332,8 @@ class SimNode(WalkerNode):
         if every and self.p["mode"] == "lockstep" and req.tick % every == 0 and req.tick:
             # Back-pressure: a reader that lags more than the history depth would lose samples.
             for pub in (self.pub_js, self.pub_clock, self.pub_markers):
-                pub.wait_for_all_acked(Duration(seconds=1.0))
+                if not pub.wait_for_all_acked(Duration(seconds=1.0)):
+                    self.counters["acknowledgement waits timed out"] += 1
         ns = self.ts.tick_ns(req.tick)
         # The joint state first: the controllers start on it while /clock and markers go out.
         # Both go out as serialized bytes (fixed_cdr: the same bytes, without message objects).
@@ -342,8 +344,7 @@ class SimNode(WalkerNode):
         if self.marker_every and req.tick % self.marker_every == 0:
             sim = self.runner.sim
             pz = pose(self.feet.stance_foot, sim.state, sim.slope_rad)
-            stamp = ns_to_time(ns)
-            self.pub_markers.publish(walker_markers(stamp, pz, sim.slope_rad, self.ts.leg_length_m))
+            self.pub_markers.publish(self.marker_bytes.encode(ns, pz, sim.slope_rad))
 
     def handle_reports(self, reports) -> None:
         for rep in reports:
