@@ -172,6 +172,31 @@ def integrate(th, thd, ph, phd, duration, slope, tau, codes, directions, max_sub
     return th, thd, ph, phd, elapsed, -1, trace
 
 
+def prepare() -> None:
+    """Load every compiled kernel now (from the cache, compiling if there is none), so that the
+    first control tick is not the one that pays for it (~0.2 s: 40 late ticks in realtime)."""
+    if not AVAILABLE:
+        return
+    from walker_ros.core import swing_control
+
+    for codes in (
+        (NONE,),
+        (SWING_FOOT_CONTACT,),
+        (MID_STANCE,),
+        (MID_STANCE, FELL_BACKWARD),
+        (SWING_FOOT_CONTACT, FELL_BACKWARD, HIP_DOWN),
+        (MID_STANCE, FELL_BACKWARD, FLIGHT),
+        (SWING_FOOT_CONTACT, FELL_BACKWARD, FLIGHT, HIP_DOWN),
+    ):
+        for record in (False, True):
+            integrate(
+                0.1, -0.3, 0.2, -0.1, 0.01, 0.009, 0.0, codes, (1,) * len(codes), 0.004, record
+            )
+    swing_control.refine_torque(
+        -0.05, -0.35, -0.1, -0.5, 0.0157, 0.009, 0.0, -0.11, -0.3, 500.0, 0.004
+    )
+
+
 def warm_up() -> None:
     """Compile (or load from the cache) every kernel the package calls: a short closed-loop walk
     runs the simulator, the controllers' refinement and the gait tools once."""

@@ -23,6 +23,8 @@ from walker_ros.ros.params import ParamSpec
 class GaitSupervisorNode(WalkerNode):
     """Gait supervisor node (see the module docstring)."""
 
+    USES_KERNELS = True
+
     PARAMS = (
         ParamSpec(
             "reference_mode",

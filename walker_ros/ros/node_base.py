@@ -18,6 +18,7 @@ from rclpy.node import Node
 from rclpy.serialization import deserialize_message
 from rclpy.signals import SignalHandlerOptions
 
+from walker_ros.core import rk4_kernel
 from walker_ros.ros import qos
 from walker_ros.ros.params import SHARED, ConfigError, ParamSpec, declare_all
 
@@ -48,6 +49,8 @@ class WalkerNode(Node):
 
     PARAMS: tuple[ParamSpec, ...] = ()
     DIAGNOSTICS_PERIOD_S = 1.0
+    #: Load the compiled integrator kernels at start (nodes whose core integrates eq. 4).
+    USES_KERNELS = False
 
     def __init__(self, name: str, namespace: str = "walker") -> None:
         super().__init__(name, namespace=namespace)
@@ -65,6 +68,8 @@ class WalkerNode(Node):
             DiagnosticArray, qos.DIAGNOSTICS_TOPIC, qos.DIAGNOSTICS
         )
         self._diag_timer = self.wall_timer(self.DIAGNOSTICS_PERIOD_S, self.publish_diagnostics)
+        if self.USES_KERNELS:
+            rk4_kernel.prepare()
 
     def wall_timer(self, period_s: float, callback: Callable[[], None]):
         """A timer on the steady clock: it runs whether or not /clock is being published (the

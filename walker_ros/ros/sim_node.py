@@ -59,6 +59,8 @@ REASK_S = 0.5  # lockstep: re-send the pending joint state after this long witho
 class SimNode(WalkerNode):
     """The simulator node (see the module docstring)."""
 
+    USES_KERNELS = True
+
     PARAMS = (
         ParamSpec(
             "scenario",

@@ -35,6 +35,8 @@ from walker_ros.ros.params import STEP_LIMITS, TIME_SCALE, ParamSpec, check_step
 class SwingControllerNode(WalkerNode):
     """Swing controller node (see the module docstring)."""
 
+    USES_KERNELS = True
+
     PARAMS = (
         ParamSpec("kp", 400.0, "proportional gain on the hip angle error", (0.0, 1e6)),
         ParamSpec("kd", 40.0, "derivative gain on the hip rate error", (0.0, 1e6)),
