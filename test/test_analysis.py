@@ -158,3 +158,19 @@ def test_replay_republishes_the_bag_with_its_timing(runs, ros_graph):
     )
     wall_span = clocks[-1][0] - clocks[0][0]
     assert 0.7 * sim_span / 8 < wall_span < 2.0 * sim_span / 8 + 1.0
+
+
+def test_re_sent_joint_states_are_counted_once():
+    """sim_node re-sends the joint state it waits on when a controller restarts; the tick table
+    keeps the first copy, and each tick keeps the torque of the tick that followed it."""
+    from walker_ros.analysis.run_data import _ticks_from_joint_states
+
+    rate = 200.0
+    ns = [round(k * 1e9 / rate) for k in range(4)]
+    rows = [(t, 0.1 * k, -0.3, 0.2, -0.1, 0.5 * k) for k, t in enumerate(ns)]
+    with_dup = rows[:3] + [rows[2]] + rows[3:]
+    a = _ticks_from_joint_states(rows, rate, 1.0, 9.81)
+    b = _ticks_from_joint_states(with_dup, rate, 1.0, 9.81)
+    assert b.tick.tolist() == [0.0, 1.0, 2.0, 3.0]
+    for field in ("tick", "time", "theta", "theta_dot", "phi", "phi_dot", "tau"):
+        assert np.array_equal(getattr(a, field), getattr(b, field))

@@ -14,6 +14,8 @@
 - ``CLOCK`` and ``MARKERS``: reliable, volatile, last ``LOCKSTEP_DEPTH`` (acknowledged like the
   joint states; they match reliable and best-effort readers, which keep their own depth).
 - ``DIAGNOSTICS``: reliable, volatile, shallow (viewers want the latest).
+- ``PROGRESS`` (the recorder's ``recorded_clock``): reliable, volatile, last 1 - only the newest
+  matters; sim_node paces itself on it in lockstep.
 """
 
 from __future__ import annotations
@@ -39,6 +41,7 @@ DISTURBANCE = _profile(10, DurabilityPolicy.VOLATILE)
 CLOCK = _profile(LOCKSTEP_DEPTH, DurabilityPolicy.VOLATILE)
 MARKERS = _profile(LOCKSTEP_DEPTH, DurabilityPolicy.VOLATILE)
 DIAGNOSTICS = _profile(10, DurabilityPolicy.VOLATILE)
+PROGRESS = _profile(1, DurabilityPolicy.VOLATILE)
 
 # Topic names, relative to the node namespace (default /walker), except the absolute ones.
 JOINT_STATES = "joint_states"
@@ -53,4 +56,5 @@ GAIT_REFERENCE = "gait_reference"
 STEP_COMMAND = "step_command"
 HIP_TORQUE = "hip_torque"
 CLOCK_TOPIC = "/clock"
+RECORDED_CLOCK = "recorded_clock"  # under the recorder node's name: /walker/recorder/recorded_clock
 DIAGNOSTICS_TOPIC = "/diagnostics"

@@ -20,9 +20,11 @@ from pathlib import Path
 from rcl_interfaces.srv import GetParameters, ListParameters
 from rclpy.parameter import parameter_value_to_python
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rosgraph_msgs.msg import Clock
 
 from walker_ros.bag.metadata import qos_dict
 from walker_ros.bag.writer import BagWriter
+from walker_ros.ros import fixed_cdr, qos
 from walker_ros.ros.node_base import WalkerNode, run_node
 from walker_ros.ros.params import ConfigError, ParamSpec
 from walker_ros.ros.paths import scenario_path
@@ -52,6 +54,7 @@ class RecorderNode(WalkerNode):
     """Recorder node (see the module docstring)."""
 
     DRAIN_S = 0.5
+    PROGRESS_EVERY = 50  # /clock messages between recorded_clock reports
     PARAMS = (
         ParamSpec("bag_path", "", "bag directory to create (must not exist or be empty)"),
         ParamSpec("topics", [""], "topics to record (empty: every topic)"),
@@ -93,6 +96,14 @@ class RecorderNode(WalkerNode):
                 raise ConfigError(f"parameter 'scenario' = {p['scenario']!r}: {exc}") from None
             self.bag.add_attachment("scenario.yaml", "application/yaml", data, time.time_ns())
             self.bag.custom["scenario_file"] = str(path)
+        # What has been written, for sim_node to pace itself on in lockstep: the sim time of the
+        # last /clock written, every PROGRESS_EVERY clocks and 20 times a second if it changed.
+        self.pub_progress = self.create_publisher(Clock, f"~/{qos.RECORDED_CLOCK}", qos.PROGRESS)
+        self.excluded.add(self.pub_progress.topic_name)
+        self.recorded_clock_ns = -1
+        self.progress_sent_ns = -1
+        self.clocks_since_progress = 0
+        self.wall_timer(0.05, self.publish_progress)
         self.discover()
         self.wall_timer(p["discovery_period_s"], self.discover)
         self.wall_timer(p["flush_period_s"], self.flush_if_due)
@@ -127,7 +138,7 @@ class RecorderNode(WalkerNode):
         # history, and sim_node's acknowledgement waits slow the simulation down to the
         # recorder's pace (lockstep). Best-effort topics get a queue of queue_depth.
         profile = QoSProfile(
-            history=HistoryPolicy.KEEP_ALL if reliable else HistoryPolicy.KEEP_LAST,
+            history=HistoryPolicy.KEEP_LAST,
             depth=self.p["queue_depth"],
             reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
             durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE,
@@ -156,11 +167,23 @@ class RecorderNode(WalkerNode):
         ns = clock_ns(data)
         if ns is None:
             return
+        self.recorded_clock_ns = ns
+        self.clocks_since_progress += 1
+        if self.clocks_since_progress >= self.PROGRESS_EVERY:
+            self.publish_progress()
         if self.last_flush_sim_ns is None:
             self.last_flush_sim_ns = ns
         elif ns - self.last_flush_sim_ns >= self.p["flush_sim_period_s"] * 1e9:
             self.flush()
             self.last_flush_sim_ns = ns
+
+    def publish_progress(self) -> None:
+        ns = self.recorded_clock_ns
+        if ns < 0 or ns == self.progress_sent_ns:
+            return
+        self.pub_progress.publish(fixed_cdr.CLOCK.pack(*divmod(ns, 1_000_000_000)))
+        self.progress_sent_ns = ns
+        self.clocks_since_progress = 0
 
     def flush_if_due(self) -> None:
         if time.monotonic() - self.last_flush_wall >= self.p["flush_period_s"]:

@@ -90,6 +90,13 @@ class SimNode(WalkerNode):
             "that step is passive (zero hip torque, no push-off) (0: wait forever)",
             (0.0, 3600.0),
         ),
+        ParamSpec(
+            "recorder_lag_ticks",
+            500,
+            "lockstep: pause while the recorder (recorder_node) has written /clock more than this "
+            "many ticks behind; keep it below the recorder's queue_depth (0: do not pace)",
+            (0, qos.LOCKSTEP_DEPTH),
+        ),
         ParamSpec("wait_for_nodes", [""], "node names that must be up before step 0"),
         ParamSpec(
             "recorder_node",
@@ -180,6 +187,19 @@ class SimNode(WalkerNode):
         )
         self.subscribe(StepCommand, qos.STEP_COMMAND, self.on_step_command, qos.EVENTS)
         self.subscribe(Disturbance, qos.DISTURBANCE_TOPIC, self.on_disturbance, qos.DISTURBANCE)
+        # Pacing on the recorder (lockstep): it reports the sim time of the last /clock written.
+        self.recorded_tick = 0
+        self.pace_recorder = bool(
+            p["recorder_node"] and p["recorder_lag_ticks"] and p["mode"] == "lockstep"
+        )
+        if self.pace_recorder:
+            self.subscribe(
+                Clock,
+                f"{p['recorder_node']}/{qos.RECORDED_CLOCK}",
+                self.on_recorded_clock,
+                qos.PROGRESS,
+                fast=(fixed_cdr.CLOCK.unpack, lambda v: self.recorded(v[0] * 10**9 + v[1])),
+            )
         self.start_timer = self.wall_timer(0.1, self.try_start)
         self.watchdog = self.wall_timer(0.05, self.check_timeout)
         if p["mode"] == "realtime":
@@ -214,7 +234,7 @@ class SimNode(WalkerNode):
             waited = set(self.required_nodes()) | {self.get_name()}
             for topic, _types in self.get_topic_names_and_types():
                 pubs = {i.node_name for i in self.get_publishers_info_by_topic(topic)}
-                if pubs & waited:
+                if (pubs - {rec}) & waited:
                     subs = {i.node_name for i in self.get_subscriptions_info_by_topic(topic)}
                     if rec not in subs:
                         return False
@@ -248,6 +268,13 @@ class SimNode(WalkerNode):
     def run_lockstep(self) -> None:
         """Advance until the next point where an answer is needed (or the run ends)."""
         while self.waiting is None and self.exit_code is None:
+            if (
+                self.pace_recorder
+                and self.runner.next_tick - self.recorded_tick > self.p["recorder_lag_ticks"]
+            ):
+                self.counters["waits for the recorder"] += 1
+                self.wait_for("recorder")  # it lags: the recorder's queue must not overflow
+                return
             req = self.runner.tick_due()
             if req is not None:
                 self.publish_tick(req)
@@ -270,14 +297,34 @@ class SimNode(WalkerNode):
         self.waiting = None
         self.run_lockstep()
 
+    def on_recorded_clock(self, msg: Clock) -> None:
+        self.recorded(msg.clock.sec * 10**9 + msg.clock.nanosec)
+
+    def recorded(self, stamp_ns: int) -> None:
+        self.recorded_tick = max(self.recorded_tick, self.ts.tick_of_ns(stamp_ns))
+        if (
+            self.waiting == "recorder"
+            and self.runner.next_tick - self.recorded_tick <= self.p["recorder_lag_ticks"] // 2
+        ):
+            self.resume("recorder")
+
     def check_timeout(self) -> None:
         """The safe fallback: a controller that does not answer within ``command_timeout_s``
         makes the rest of the step passive (zero hip torque, no push-off); control is tried again
         at the next mid-stance, and resumes as soon as the answers come back."""
         what = self.waiting
+        now = time.monotonic()
+        if what == "recorder" and now - self.wait_since > max(5.0, self.p["command_timeout_s"]):
+            self.pace_recorder = False
+            self.get_logger().warning(
+                "the recorder reported no progress for 5 s: walking on without waiting for it "
+                "(the bag may miss joint states)"
+            )
+            self.set_status(DiagnosticStatus.WARN, "not pacing on the recorder (no progress)")
+            self.resume("recorder")
+            return
         if what not in ("torque", "command"):
             return
-        now = time.monotonic()
         if what == "torque" and self.pending_js is not None and now - self.asked_at >= REASK_S:
             # A controller that (re)started after the joint state went out never saw it (the
             # topic is volatile): ask again. Duplicates are harmless (same tick, same answer).
