@@ -168,7 +168,7 @@ def test_re_sent_joint_states_are_counted_once():
     rate = 200.0
     ns = [round(k * 1e9 / rate) for k in range(4)]
     rows = [(t, 0.1 * k, -0.3, 0.2, -0.1, 0.5 * k) for k, t in enumerate(ns)]
-    with_dup = rows[:3] + [rows[2]] + rows[3:]
+    with_dup = [*rows[:3], rows[2], *rows[3:]]
     a = _ticks_from_joint_states(rows, rate, 1.0, 9.81)
     b = _ticks_from_joint_states(with_dup, rate, 1.0, 9.81)
     assert b.tick.tolist() == [0.0, 1.0, 2.0, 3.0]
