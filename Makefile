@@ -21,7 +21,6 @@ help:
 	@echo "make bench  - benchmarks"
 
 setup: $(STAMP_BUILD)
-	@$(ENV) python -m walker_ros.core.rk4_kernel  # compile (or load) the numba kernels once
 
 $(STAMP_VENV): requirements.txt
 	@test -x $(VPY) || $(PYTHON) -m venv $(VENV)
@@ -35,6 +34,7 @@ $(STAMP_BUILD): $(STAMP_VENV) $(MSG_SOURCES) $(PKG_SOURCES)
 	  --event-handlers console_cohesion- status- summary+ \
 	  --cmake-args -DCMAKE_PROJECT_INCLUDE=$(CURDIR)/cmake/fix_wheel_include_dirs.cmake \
 	    -DPython3_EXECUTABLE=$(CURDIR)/$(VPY) -DBUILD_TESTING=OFF
+	$(ENV) python -m walker_ros.core.rk4_kernel  # compile the numba kernels into their cache
 	@touch $@
 
 demo: setup

@@ -17,11 +17,7 @@ import yaml
 
 
 def _flood(rate: float, seconds: float, d: Path) -> tuple[int, int, float]:
-    import rclpy
     from ament_index_python.packages import get_package_prefix
-    from sensor_msgs.msg import JointState
-
-    from walker_ros.ros import qos
 
     exe = Path(get_package_prefix("walker_ros")) / "lib" / "walker_ros" / "recorder_node"
     bag = d / f"bag_{int(rate)}"
@@ -30,6 +26,20 @@ def _flood(rate: float, seconds: float, d: Path) -> tuple[int, int, float]:
         stdout=subprocess.DEVNULL,
         stderr=subprocess.DEVNULL,
     )
+    try:
+        return _publish_and_count(rec, rate, seconds, bag)
+    finally:
+        if rec.poll() is None:  # the run failed half-way: no recorder is left behind
+            rec.kill()
+            rec.wait(10)
+
+
+def _publish_and_count(rec, rate: float, seconds: float, bag: Path) -> tuple[int, int, float]:
+    import rclpy
+    from sensor_msgs.msg import JointState
+
+    from walker_ros.ros import qos
+
     ctx = rclpy.Context()
     rclpy.init(context=ctx)
     node = rclpy.create_node("bench_flood", context=ctx)
