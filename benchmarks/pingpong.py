@@ -1,7 +1,15 @@
-"""The baseline of the ROS target: a bare rclpy ping-pong between two processes, with the stack's
-own message types and QoS: ping sends a sensor_msgs/JointState like sim_node's, pong answers with
-a walker_msgs/HipTorque, one at a time. Run as ``python pingpong.py pong`` and
-``python pingpong.py ping SECONDS``; ping prints round trips per second."""
+"""The baselines of the ROS target: a ping-pong between two processes with the stack's own message
+types and QoS: ping sends a sensor_msgs/JointState like sim_node's, pong answers with a
+walker_msgs/HipTorque, one at a time.
+
+- ``bare``: rclpy as its tutorials use it - message objects, ``SingleThreadedExecutor`` (what
+  ``rclpy.spin`` runs). This is the issue's baseline.
+- ``tuned``: the same exchange written the way the walker nodes are - ``EventsExecutor``, raw
+  subscriptions and pre-serialized bytes (``fixed_cdr``) - so the stack can also be compared with
+  the fastest transport this rclpy offers.
+
+Run as ``python pingpong.py pong bare|tuned`` and ``python pingpong.py ping bare|tuned SECONDS``;
+ping prints round trips per second."""
 
 from __future__ import annotations
 
@@ -13,14 +21,25 @@ from rclpy.executors import SingleThreadedExecutor
 from sensor_msgs.msg import JointState
 from walker_msgs.msg import HipTorque
 
-from walker_ros.ros import qos
+from walker_ros.core.model import WalkerState
+from walker_ros.ros import fixed_cdr, qos
+from walker_ros.ros.convert import JOINT_STATE_CDR, joint_state_bytes
+
+
+def _executor(kind: str):
+    if kind == "tuned":
+        from rclpy.experimental import EventsExecutor
+
+        return EventsExecutor()
+    return SingleThreadedExecutor()
 
 
 def main() -> int:
-    role = sys.argv[1]
+    role, kind = sys.argv[1], sys.argv[2]
+    tuned = kind == "tuned"
     rclpy.init()
-    node = rclpy.create_node(f"bench_{role}")
-    ex = SingleThreadedExecutor()  # bare rclpy, as rclpy.spin uses
+    node = rclpy.create_node(f"bench_{role}_{kind}")
+    ex = _executor(kind)
     ex.add_node(node)
     if role == "pong":
         pub = node.create_publisher(HipTorque, "/bench/answer", qos.CONTROL)
@@ -32,23 +51,38 @@ def main() -> int:
                 )
             )
 
-        node.create_subscription(JointState, "/bench/ask", on_js, qos.CONTROL)
+        def on_js_bytes(data: bytes) -> None:
+            v = JOINT_STATE_CDR.unpack(data)
+            if v is not None:
+                pub.publish(fixed_cdr.HIP_TORQUE.pack(v[0], v[1], v[1], 0, True, v[3]))
+
+        if tuned:
+            node.create_subscription(JointState, "/bench/ask", on_js_bytes, qos.CONTROL, raw=True)
+        else:
+            node.create_subscription(JointState, "/bench/ask", on_js, qos.CONTROL)
         try:
-            ex.spin()
+            while rclpy.ok():
+                ex.spin_once(timeout_sec=0.25)
         except Exception:
             pass
         return 0
-    seconds = float(sys.argv[2])
+    seconds = float(sys.argv[3])
     pub = node.create_publisher(JointState, "/bench/ask", qos.CONTROL)
     got = {"n": 0}
-    node.create_subscription(
-        HipTorque, "/bench/answer", lambda m: got.__setitem__("n", got["n"] + 1), qos.CONTROL
-    )
+
+    def on_answer(_m) -> None:
+        got["n"] += 1
+
+    node.create_subscription(HipTorque, "/bench/answer", on_answer, qos.CONTROL, raw=tuned)
     while pub.get_subscription_count() == 0 or node.count_publishers("/bench/answer") == 0:
         ex.spin_once(timeout_sec=0.05)
     time.sleep(1.0)
+    state = WalkerState(0.1, 0.3, 0.2, 0.4)
 
     def ask(i: int) -> None:
+        if tuned:
+            pub.publish(joint_state_bytes(i % 1_000_000_000, state, 0.0))
+            return
         m = JointState(
             name=["stance_leg", "hip"], position=[0.1, 0.2], velocity=[0.3, 0.4], effort=[0.0, 0.0]
         )

@@ -14,11 +14,11 @@ from common import PYTHON, ROOT, run_stack, scenario
 WALK = "name: bench\nsteps: {steps}\nslope: 0.009\nreference: fixed\ncontrol: dclf\n"
 
 
-def pingpong(seconds: float = 4.0) -> float:
-    pong = subprocess.Popen([PYTHON, str(ROOT / "benchmarks" / "pingpong.py"), "pong"])
+def pingpong(kind: str = "bare", seconds: float = 4.0) -> float:
+    pong = subprocess.Popen([PYTHON, str(ROOT / "benchmarks" / "pingpong.py"), "pong", kind])
     try:
         out = subprocess.run(
-            [PYTHON, str(ROOT / "benchmarks" / "pingpong.py"), "ping", str(seconds)],
+            [PYTHON, str(ROOT / "benchmarks" / "pingpong.py"), "ping", kind, str(seconds)],
             capture_output=True,
             text=True,
             timeout=120,
@@ -32,7 +32,8 @@ def pingpong(seconds: float = 4.0) -> float:
 def lockstep(report, steps: int = 40) -> None:
     """40 steps (~10,000 ticks, a few seconds): long enough that the first second after the
     graph connects (the recorder fetching every node's parameters) does not dominate."""
-    base = pingpong()
+    base = pingpong("bare")
+    tuned = pingpong("tuned")
     with tempfile.TemporaryDirectory() as d:
         r = run_stack(scenario(WALK.format(steps=steps)), Path(d) / "bag")
     ticks_s = int(r["ticks"]) / float(r["wall"])
@@ -43,7 +44,9 @@ def lockstep(report, steps: int = 40) -> None:
         f"{base:,.0f} (bare rclpy ping-pong, 2 processes)",
         ratio,
         ratio >= 0.7,
-        f"real-time factor {float(r['rtf']):.2f} at 200 Hz, l = 1 m, g = 9.81",
+        f"real-time factor {float(r['rtf']):.2f} at 200 Hz, l = 1 m, g = 9.81; against a "
+        f"ping-pong tuned like the nodes (EventsExecutor, raw CDR) {tuned:,.0f}/s: "
+        f"{ticks_s / tuned:.2f}",
     )
 
 

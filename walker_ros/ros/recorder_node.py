@@ -97,13 +97,14 @@ class RecorderNode(WalkerNode):
             self.bag.add_attachment("scenario.yaml", "application/yaml", data, time.time_ns())
             self.bag.custom["scenario_file"] = str(path)
         # What has been written, for sim_node to pace itself on in lockstep: the sim time of the
-        # last /clock written, every PROGRESS_EVERY clocks and 20 times a second if it changed.
+        # last /clock written, every PROGRESS_EVERY clocks, and twice a second if it changed (a
+        # timer any faster costs idle CPU; a pausing sim resumes on the per-50 reports).
         self.pub_progress = self.create_publisher(Clock, f"~/{qos.RECORDED_CLOCK}", qos.PROGRESS)
         self.excluded.add(self.pub_progress.topic_name)
         self.recorded_clock_ns = -1
         self.progress_sent_ns = -1
         self.clocks_since_progress = 0
-        self.wall_timer(0.05, self.publish_progress)
+        self.wall_timer(0.5, self.publish_progress)
         self.discover()
         self.wall_timer(p["discovery_period_s"], self.discover)
         self.wall_timer(p["flush_period_s"], self.flush_if_due)
