@@ -17,3 +17,4 @@
     exit_when_done: true
     on_fall: stop               # stop | reset
     ack_every_ticks: 1000       # back-pressure (<= the 2000-deep history): the recorder never loses a tick
+    recorder_lag_ticks: 500     # lockstep: pause while the recorder is this far behind (< its queue_depth)

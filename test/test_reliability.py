@@ -12,6 +12,7 @@ from conftest import PYTHON, ROOT
 from stack_helpers import (
     diagnostics_values,
     make_overlay,
+    metadata_counts,
     node_cmd,
     read_topics,
     read_topics_tolerant,
@@ -416,8 +417,6 @@ def test_load_1khz_every_message_recorded_and_memory_flat(tmp_path, launch, ros_
     for n, values in rss.items():
         growth_mib = (max(values) - values[0]) / 1024
         assert growth_mib < 8, (n, values)
-    from stack_helpers import metadata_counts
-
     counts = metadata_counts(bag)
     last: dict[str, int] = {}
     for n in names[1:]:  # each node prints what it published when it stops
@@ -429,3 +428,60 @@ def test_load_1khz_every_message_recorded_and_memory_flat(tmp_path, launch, ros_
     assert last["/walker/joint_states"] >= LOAD_MINUTES * 60 * 1000 * 0.9
     for topic, sent in last.items():
         assert counts[topic] == sent, (topic, counts[topic], sent)
+
+
+def test_a_stalled_recorder_pauses_the_simulation_and_nothing_is_lost(tmp_path, launch, ros_graph):
+    """Lockstep pacing on the recorder: with the recorder stopped (SIGSTOP) the sim runs at most
+    recorder_lag_ticks on and waits; once it continues, the walk finishes and the bag holds every
+    joint state and /clock the sim sent."""
+    import time
+
+    from diagnostic_msgs.msg import DiagnosticArray
+
+    from walker_ros.ros import qos
+
+    scn = write_scenario(
+        tmp_path / "walk.yaml", "name: walk\nsteps: 40\nslope: 0.009\ncontrol: passive\n"
+    )
+    bag = tmp_path / "bag"
+    overlay = make_overlay(tmp_path, scn, bag)
+    (tmp_path / "rate.yaml").write_text("/**:\n  ros__parameters:\n    control_rate_hz: 1000.0\n")
+    diags: list = []
+    ros_graph.node.create_subscription(
+        DiagnosticArray, "/diagnostics", diags.append, qos.DIAGNOSTICS
+    )
+    procs = {
+        n: launch(n, [*node_cmd(n, overlay), "--params-file", str(tmp_path / "rate.yaml")])
+        for n in ("recorder", "slope_estimator", "gait_supervisor", "sim")
+    }
+    _wait_sim_state(ros_graph, diags, lambda v: int(v["step"]) >= 2, 120, "walking")
+    os.kill(procs["recorder"].pid, signal.SIGSTOP)
+    try:
+        time.sleep(0.5)  # the sim reaches the lag limit within a fraction of this
+
+        def sim_reports() -> list[dict[str, str]]:
+            return diagnostics_values(diags, "/walker/sim")
+
+        n = len(sim_reports())
+        ros_graph.spin_until(lambda: len(sim_reports()) > n, 5, "a sim report")
+        first = sim_reports()[-1]
+        ros_graph.spin_until(lambda: len(sim_reports()) > n + 1, 5, "the next sim report")
+        second = sim_reports()[-1]
+    finally:
+        os.kill(procs["recorder"].pid, signal.SIGCONT)
+    assert first["tick"] == second["tick"], (first, second)  # paused, not walking on
+    assert int(second["waits for the recorder"]) >= 1
+    assert procs["sim"].proc.wait(300) == 0, procs["sim"].output()
+    for name in ("slope_estimator", "gait_supervisor"):
+        procs[name].stop()
+    assert procs["recorder"].stop(60) == 0
+    sent = {}
+    for line in procs["sim"].output().splitlines():
+        if ": published " in line:
+            for item in line.split(": published ", 1)[1].split(", "):
+                topic, count = item.rsplit(" ", 1)
+                sent[topic] = int(count)
+    counts = metadata_counts(bag)
+    assert sent["/walker/joint_states"] > 40_000
+    for topic in ("/walker/joint_states", "/clock", "/walker/markers"):
+        assert counts[topic] == sent[topic], (topic, counts[topic], sent[topic])
