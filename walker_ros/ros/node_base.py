@@ -18,7 +18,6 @@ from rclpy.node import Node
 from rclpy.serialization import deserialize_message
 from rclpy.signals import SignalHandlerOptions
 
-from walker_ros.core import rk4_kernel
 from walker_ros.ros import qos
 from walker_ros.ros.params import SHARED, ConfigError, ParamSpec, declare_all
 
@@ -68,7 +67,9 @@ class WalkerNode(Node):
             DiagnosticArray, qos.DIAGNOSTICS_TOPIC, qos.DIAGNOSTICS
         )
         self._diag_timer = self.wall_timer(self.DIAGNOSTICS_PERIOD_S, self.publish_diagnostics)
-        if self.USES_KERNELS:
+        if self.USES_KERNELS:  # imported here: the recorder and the estimator do not need numba
+            from walker_ros.core import rk4_kernel
+
             rk4_kernel.prepare()
 
     def wall_timer(self, period_s: float, callback: Callable[[], None]):
