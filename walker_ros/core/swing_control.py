@@ -21,6 +21,7 @@ from walker_ros.core.dclf import StepCommand
 from walker_ros.core.hybrid_sim import MidStanceEvent
 from walker_ros.core.integrator import DEFAULT_MAX_SUBSTEP
 from walker_ros.core.model import WalkerState, phi_ddot_passive_terms
+from walker_ros.core.rk4_kernel import njit
 from walker_ros.core.swing_planner import SwingPlan, plan_swing
 
 
@@ -37,9 +38,6 @@ class SwingControlParams:
             raise ValueError("kp and kd must be >= 0")
         if not self.torque_limit > 0:
             raise ValueError("torque_limit must be > 0")
-
-
-njit = rk4_kernel.njit
 
 
 def computed_torque(
