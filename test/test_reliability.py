@@ -368,18 +368,15 @@ def _rss_kib(pid: int) -> int:
 LOAD_MINUTES = float(os.environ.get("WALKER_LOAD_SIM_MINUTES", "1"))
 
 
-def test_load_1khz_every_message_recorded_and_memory_flat(tmp_path, launch, ros_graph):
-    """A passive walk with joint states at 1 kHz for WALKER_LOAD_SIM_MINUTES of sim time (1 in
-    `make test`; `make load` runs the issue's 10): the bag holds every message each publisher
-    says it sent, and no node's memory grows after the first third of the run."""
+def _passive_1khz(tmp_path, name: str, steps: int, launch, ros_graph):
+    """A passive walk at 1 kHz with the nodes it needs (recorder, estimator, supervisor, sim) and
+    every /diagnostics message collected: (bag, diagnostics list, processes by node)."""
     from diagnostic_msgs.msg import DiagnosticArray
 
     from walker_ros.ros import qos
 
-    step_s = 1.238  # one passive step at slope 0.009 in seconds (l = 1 m, g = 9.81)
-    steps = max(3, round(LOAD_MINUTES * 60 / step_s))
     scn = write_scenario(
-        tmp_path / "load.yaml", f"name: load\nsteps: {steps}\nslope: 0.009\ncontrol: passive\n"
+        tmp_path / f"{name}.yaml", f"name: {name}\nsteps: {steps}\nslope: 0.009\ncontrol: passive\n"
     )
     bag = tmp_path / "bag"
     overlay = make_overlay(tmp_path, scn, bag)
@@ -388,11 +385,32 @@ def test_load_1khz_every_message_recorded_and_memory_flat(tmp_path, launch, ros_
     ros_graph.node.create_subscription(
         DiagnosticArray, "/diagnostics", diags.append, qos.DIAGNOSTICS
     )
-    names = ("recorder", "slope_estimator", "gait_supervisor", "sim")
-    procs = {}
-    for n in names:
-        cmd = [*node_cmd(n, overlay), "--params-file", str(tmp_path / "rate.yaml")]
-        procs[n] = launch(n, cmd)
+    procs = {
+        n: launch(n, [*node_cmd(n, overlay), "--params-file", str(tmp_path / "rate.yaml")])
+        for n in ("recorder", "slope_estimator", "gait_supervisor", "sim")
+    }
+    return bag, diags, procs
+
+
+def _published(output: str) -> dict[str, int]:
+    """What a node says it published (the line it prints at exit): topic -> count."""
+    sent: dict[str, int] = {}
+    for line in output.splitlines():
+        if ": published " in line:
+            for item in line.split(": published ", 1)[1].split(", "):
+                topic, count = item.rsplit(" ", 1)
+                sent[topic] = int(count)
+    return sent
+
+
+def test_load_1khz_every_message_recorded_and_memory_flat(tmp_path, launch, ros_graph):
+    """A passive walk with joint states at 1 kHz for WALKER_LOAD_SIM_MINUTES of sim time (1 in
+    `make test`; `make load` runs the issue's 10): the bag holds every message each publisher
+    says it sent, and no node's memory grows after the first third of the run."""
+    step_s = 1.238  # one passive step at slope 0.009 in seconds (l = 1 m, g = 9.81)
+    steps = max(3, round(LOAD_MINUTES * 60 / step_s))
+    bag, diags, procs = _passive_1khz(tmp_path, "load", steps, launch, ros_graph)
+    names = tuple(procs)
     rss: dict[str, list[int]] = {n: [] for n in names}
 
     def progress() -> int:
@@ -420,11 +438,7 @@ def test_load_1khz_every_message_recorded_and_memory_flat(tmp_path, launch, ros_
     counts = metadata_counts(bag)
     last: dict[str, int] = {}
     for n in names[1:]:  # each node prints what it published when it stops
-        for line in procs[n].output().splitlines():
-            if ": published " in line:
-                for item in line.split(": published ", 1)[1].split(", "):
-                    topic, sent = item.rsplit(" ", 1)
-                    last[topic] = int(sent)
+        last.update(_published(procs[n].output()))
     assert last["/walker/joint_states"] >= LOAD_MINUTES * 60 * 1000 * 0.9
     for topic, sent in last.items():
         assert counts[topic] == sent, (topic, counts[topic], sent)
@@ -436,24 +450,7 @@ def test_a_stalled_recorder_pauses_the_simulation_and_nothing_is_lost(tmp_path, 
     joint state and /clock the sim sent."""
     import time
 
-    from diagnostic_msgs.msg import DiagnosticArray
-
-    from walker_ros.ros import qos
-
-    scn = write_scenario(
-        tmp_path / "walk.yaml", "name: walk\nsteps: 40\nslope: 0.009\ncontrol: passive\n"
-    )
-    bag = tmp_path / "bag"
-    overlay = make_overlay(tmp_path, scn, bag)
-    (tmp_path / "rate.yaml").write_text("/**:\n  ros__parameters:\n    control_rate_hz: 1000.0\n")
-    diags: list = []
-    ros_graph.node.create_subscription(
-        DiagnosticArray, "/diagnostics", diags.append, qos.DIAGNOSTICS
-    )
-    procs = {
-        n: launch(n, [*node_cmd(n, overlay), "--params-file", str(tmp_path / "rate.yaml")])
-        for n in ("recorder", "slope_estimator", "gait_supervisor", "sim")
-    }
+    bag, diags, procs = _passive_1khz(tmp_path, "walk", 40, launch, ros_graph)
     _wait_sim_state(ros_graph, diags, lambda v: int(v["step"]) >= 2, 120, "walking")
     os.kill(procs["recorder"].pid, signal.SIGSTOP)
     try:
@@ -475,12 +472,7 @@ def test_a_stalled_recorder_pauses_the_simulation_and_nothing_is_lost(tmp_path, 
     for name in ("slope_estimator", "gait_supervisor"):
         procs[name].stop()
     assert procs["recorder"].stop(60) == 0
-    sent = {}
-    for line in procs["sim"].output().splitlines():
-        if ": published " in line:
-            for item in line.split(": published ", 1)[1].split(", "):
-                topic, count = item.rsplit(" ", 1)
-                sent[topic] = int(count)
+    sent = _published(procs["sim"].output())
     counts = metadata_counts(bag)
     assert sent["/walker/joint_states"] > 40_000
     for topic in ("/walker/joint_states", "/clock", "/walker/markers"):
