@@ -98,11 +98,13 @@ class RecorderNode(WalkerNode):
             self.bag.custom["scenario_file"] = str(path)
         # What has been written, for sim_node to pace itself on in lockstep: the sim time of the
         # last /clock written, every PROGRESS_EVERY clocks, and twice a second if it changed (a
-        # timer any faster costs idle CPU; a pausing sim resumes on the per-50 reports).
+        # timer any faster costs idle CPU; a pausing sim resumes on the per-50 reports). The
+        # first report (transient-local, so a sim that starts later gets it) means "ready".
         self.pub_progress = self.create_publisher(Clock, f"~/{qos.RECORDED_CLOCK}", qos.PROGRESS)
         self.excluded.add(self.pub_progress.topic_name)
         self.recorded_clock_ns = -1
         self.progress_sent_ns = -1
+        self.ready_reported = False
         self.clocks_since_progress = 0
         self.wall_timer(0.5, self.publish_progress)
         self.discover()
@@ -179,12 +181,27 @@ class RecorderNode(WalkerNode):
             self.last_flush_sim_ns = ns
 
     def publish_progress(self) -> None:
-        ns = self.recorded_clock_ns
-        if ns < 0 or ns == self.progress_sent_ns:
+        """Report how far the bag goes. The first report also says the recorder is ready: it is
+        sent only once the parameters of the node publishing /clock (the sim) are in the bag, and
+        sim_node waits for it before walking - a short run could otherwise end first."""
+        if not self.ready_reported:
+            if not self._clock_publishers_recorded():
+                return
+            self.ready_reported = True
+        ns = max(self.recorded_clock_ns, 0)
+        if ns == self.progress_sent_ns:
             return
         self.pub_progress.publish(fixed_cdr.CLOCK.pack(*divmod(ns, 1_000_000_000)))
         self.progress_sent_ns = ns
         self.clocks_since_progress = 0
+
+    def _clock_publishers_recorded(self) -> bool:
+        if not self.p["record_parameters"]:
+            return True
+        pubs = self.get_publishers_info_by_topic("/clock")
+        return bool(pubs) and all(
+            f"{i.node_namespace.rstrip('/')}/{i.node_name}" in self.params_done for i in pubs
+        )
 
     def flush_if_due(self) -> None:
         if time.monotonic() - self.last_flush_wall >= self.p["flush_period_s"]:
@@ -237,6 +254,8 @@ class RecorderNode(WalkerNode):
             self.params_done.add(fqn)
         self.destroy_client(lst)
         self.destroy_client(get)
+        if not self.ready_reported:
+            self.publish_progress()
 
     # -- end ----------------------------------------------------------------------------------
     def diagnostic_values(self) -> dict[str, str]:

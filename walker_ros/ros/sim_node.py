@@ -189,6 +189,7 @@ class SimNode(WalkerNode):
         self.subscribe(Disturbance, qos.DISTURBANCE_TOPIC, self.on_disturbance, qos.DISTURBANCE)
         # Pacing on the recorder (lockstep): it reports the sim time of the last /clock written.
         self.recorded_tick = 0
+        self.recorder_ready = False  # its first report: it has this node's parameters
         self.pace_recorder = bool(
             p["recorder_node"] and p["recorder_lag_ticks"] and p["mode"] == "lockstep"
         )
@@ -243,13 +244,14 @@ class SimNode(WalkerNode):
     def try_start(self) -> None:
         if self.waiting != "start":
             return
-        if not self.graph_ready():
+        if not self.graph_ready() or (self.pace_recorder and not self.recorder_ready):
             if time.monotonic() - self.wait_since > self.p["start_timeout_s"]:
                 missing = [n for n in self.required_nodes() if n not in self.get_node_names()]
                 self.get_logger().error(
                     f"the graph did not come up within start_timeout_s = "
                     f"{self.p['start_timeout_s']} s (missing nodes: {missing or 'none'}, or "
-                    "topics not matched yet); is every node running with the same ROS_DOMAIN_ID?"
+                    "topics not matched yet, or no 'ready' report from the recorder); is every "
+                    "node running with the same ROS_DOMAIN_ID?"
                 )
                 self.exit_code = 4
             return
@@ -301,6 +303,7 @@ class SimNode(WalkerNode):
         self.recorded(msg.clock.sec * 10**9 + msg.clock.nanosec)
 
     def recorded(self, stamp_ns: int) -> None:
+        self.recorder_ready = True
         self.recorded_tick = max(self.recorded_tick, self.ts.tick_of_ns(stamp_ns))
         if (
             self.waiting == "recorder"
