@@ -15,8 +15,36 @@ import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
 
+_DOMAIN_LOCKS: list = []
+
+
+def _claim_domain() -> int:
+    """A ROS domain that no other test session on this machine uses: each session holds an
+    exclusive lock on one file per domain for as long as it runs (two sessions used to pick the
+    same domain now and then, and their stacks answered each other). Domains 42, 92 and 93 are
+    left to scripts/env.sh and the benchmarks."""
+    import fcntl
+    import tempfile
+
+    start = os.getpid() % 100
+    for k in range(100):
+        domain = 1 + (start + k) % 100
+        if domain in (42, 92, 93):
+            continue
+        lock = Path(tempfile.gettempdir()) / f"walker_ros_test_domain_{domain}.lock"
+        f = lock.open("w")
+        try:
+            fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            f.close()
+            continue
+        _DOMAIN_LOCKS.append(f)  # released when this process exits
+        return domain
+    return 1 + start
+
+
 # Before anything imports rclpy: a domain of our own and DDS that stays on this machine.
-os.environ["ROS_DOMAIN_ID"] = str(os.environ.get("WALKER_TEST_DOMAIN_ID", 1 + os.getpid() % 100))
+os.environ["ROS_DOMAIN_ID"] = str(os.environ.get("WALKER_TEST_DOMAIN_ID") or _claim_domain())
 os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "SUBNET"  # confined to 127.0.0.1 by the profile
 os.environ["FASTDDS_DEFAULT_PROFILES_FILE"] = str(ROOT / "config" / "fastdds_localhost.xml")
 os.environ.setdefault("RMW_IMPLEMENTATION", "rmw_fastrtps_cpp")
