@@ -7,31 +7,19 @@ import math
 
 import numpy as np
 import pytest
+from helpers.closed_loop_runs import pushed_dclf_rows
 
 from walker_ros.core import batch, fast_loop
-from walker_ros.core.closed_loop import run_scenario
 from walker_ros.core.kinematics import FootTrack, Point, pose
 from walker_ros.core.model import WalkerState, swing_foot_height
 from walker_ros.core.poincare import passive_gait
-from walker_ros.core.scenario import parse_scenario
 from walker_ros.core.step_map import next_theta_dot_mid
 
 
 @pytest.mark.parametrize(("impulse", "lam"), [(0.03, 0.5), (-0.025, 0.2), (0.08, 0.7)])
 def test_fast_loop_equals_the_integrated_closed_loop(impulse, lam):
     slope = 0.009
-    scn = parse_scenario(
-        {
-            "name": "t",
-            "steps": 8,
-            "lambda": lam,
-            "slope": slope,
-            "disturbances": [{"step": 0, "impulse": impulse}],
-            "reference": "fixed",
-            "control": "dclf",
-        }
-    )
-    rows = run_scenario(scn).rows
+    rows = pushed_dclf_rows(impulse, lam, slope)
     g = passive_gait(slope)
     td0 = rows[0].theta_dot_mid + impulse * math.cos(slope)  # before the push
     run = fast_loop.walk(td0, rows[0].theta_dot_ref, g.phi_strike, slope, lam, 8, impulse)

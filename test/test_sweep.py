@@ -9,29 +9,17 @@ import subprocess
 import numpy as np
 import pytest
 from conftest import PYTHON, ROOT
+from helpers.closed_loop_runs import pushed_dclf_rows
 
 from walker_ros.core import batch
-from walker_ros.core.closed_loop import run_scenario
 from walker_ros.core.poincare import passive_gait
-from walker_ros.core.scenario import parse_scenario
 
 
 @pytest.mark.parametrize(
     ("impulse", "lam", "slope"), [(0.03, 0.5, 0.009), (-0.02, 0.3, 0.006), (0.06, 0.7, 0.012)]
 )
 def test_batch_map_equals_the_integrated_closed_loop(impulse, lam, slope):
-    scn = parse_scenario(
-        {
-            "name": "t",
-            "steps": 8,
-            "lambda": lam,
-            "slope": slope,
-            "disturbances": [{"step": 0, "impulse": impulse}],
-            "reference": "fixed",
-            "control": "dclf",
-        }
-    )
-    rows = run_scenario(scn).rows
+    rows = pushed_dclf_rows(impulse, lam, slope)
     g = passive_gait(slope)
     res = batch.walk_downhill(
         np.array([g.theta_dot_mid]),

@@ -7,8 +7,8 @@ controller's torque refinement; compiled, one tick costs about a microsecond ins
 is what lets the ROS lockstep loop run near the speed of bare message passing.
 
 numba compiles on first use and caches the machine code next to this file (``__pycache__``);
-``make setup`` warms the cache. Without numba, or with ``WALKER_ROS_JIT=0``, ``integrator.py``
-uses its Python loop (tested to give the same states to the last bit or two).
+``make setup`` fills the cache (``python -m walker_ros.core.rk4_kernel``). Without numba, or with
+``WALKER_ROS_JIT=0``, ``integrator.py`` uses its Python loop (tested bit-identical).
 """
 
 from __future__ import annotations
@@ -197,20 +197,10 @@ def prepare() -> None:
     )
 
 
-def warm_up() -> None:
-    """Compile (or load from the cache) every kernel the package calls: a short closed-loop walk
-    runs the simulator, the controllers' refinement and the gait tools once."""
-    from walker_ros.core.closed_loop import LoopConfig, run_scenario
-    from walker_ros.core.scenario import parse_scenario
-
-    scn = parse_scenario({"steps": 2, "slope": 0.009, "control": "dclf"}, "warm-up")
-    run_scenario(scn, LoopConfig())
-
-
 if __name__ == "__main__":  # python -m walker_ros.core.rk4_kernel: warm the compile cache
     import time
 
     t0 = time.perf_counter()
-    warm_up()
+    prepare()
     state = "compiled kernels ready" if AVAILABLE else "no numba: Python loop in use"
     print(f"walker_ros: {state} ({time.perf_counter() - t0:.1f} s)")
