@@ -23,6 +23,7 @@ EXECUTABLES = {
     "gait_supervisor_node": "walker_ros.ros.gait_supervisor_node:main",
     "recorder_node": "walker_ros.ros.recorder_node:main",
     "walker_view": "walker_ros.ros.view_node:main",
+    "walker_container": "walker_ros.ros.container:main",
 }
 
 setup(

@@ -18,6 +18,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/Terrain.msg"
   "msg/Contact.msg"
   "msg/PushOff.msg"
+  "msg/RunEnd.msg"
   DEPENDENCIES std_msgs
 )
 

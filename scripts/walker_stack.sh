@@ -2,7 +2,7 @@
 # Run the walker node stack on one scenario and record the run to a bag.
 #
 #   scripts/walker_stack.sh --scenario FILE --bag DIR [--steps N] [--mode lockstep|realtime]
-#                           [--lambda L] [--domain N] [--print-commands]
+#                           [--lambda L] [--domain N] [--composed] [--print-commands]
 #
 # Starts the nodes of the stack's one table (walker_stack_params --nodes; the launch file
 # launch/walker_stack.launch.py uses the same table) with `ros2 run walker_ros <exe>`, each with
@@ -18,7 +18,10 @@
 # 9 messages never reached the recorder (the bag's gap records say which; also when the walker
 # fell), 1 a node failed (its error is printed). Ctrl-C stops everything; no process is left
 # behind. WALKER_STACK_EXTRA_PARAMS=FILE
-# adds a parameters file of your own, applied last.
+# adds a parameters file of your own, applied last. --composed runs the control loop's nodes in one
+# process (walker_container, one executor; stack_params.COMPOSED_GROUPS) and the recorder in its
+# own; a crash of that process then ends the run (no per-node restart). Every node ends by itself
+# when the simulator ends its run (/walker/run_end); the launcher then stops what is left.
 # --print-commands prints each node's command line (and writes the overlay) without starting any.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -28,7 +31,7 @@ if [[ -d "$ROOT/.venv" ]]; then  # the PyPI set-up of `make setup`; on a full RO
 fi
 
 usage() { sed -n '2,22p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; }
-SCENARIO="" BAG="" STEPS="" MODE="" LAMBDA="" DOMAIN="" PRINT=0
+SCENARIO="" BAG="" STEPS="" MODE="" LAMBDA="" DOMAIN="" PRINT=0 COMPOSED=()
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --scenario) SCENARIO="${2:?--scenario needs a file}"; shift 2 ;;
@@ -38,6 +41,7 @@ while [[ $# -gt 0 ]]; do
     --lambda) LAMBDA="${2:?--lambda needs a number}"; shift 2 ;;
     --domain) DOMAIN="${2:?--domain needs a number}"; shift 2 ;;
     --print-commands) PRINT=1; shift ;;
+    --composed) COMPOSED=(--composed); shift ;;
     -h|--help) usage; exit 0 ;;
     *) echo "walker_stack: unknown argument '$1'" >&2; usage >&2; exit 2 ;;
   esac
@@ -112,10 +116,12 @@ export WALKER_LAUNCHER_PID=$$  # every node ends itself (the recorder closing th
 # script is gone, even after a kill -9 (walker_ros/ros/node_base.py, watch_launcher)
 declare -A PIDS=()
 ORDER=()
-start_node() {  # name executable params-file
-  local name="$1" exe="$2" params="$3"
-  local args=(--ros-args --params-file "$CONFIG/walker.yaml" --params-file "$CONFIG/$params"
-              --params-file "$OVERLAY")
+start_node() {  # name executable params-files(comma-separated) [node ...: a container's]
+  local name="$1" exe="$2" params="$3" file; shift 3
+  local args=("$@" --ros-args --params-file "$CONFIG/walker.yaml")
+  IFS=, read -r -a files <<<"$params"
+  for file in "${files[@]}"; do args+=(--params-file "$CONFIG/$file"); done
+  args+=(--params-file "$OVERLAY")
   if [[ -n "${WALKER_STACK_EXTRA_PARAMS:-}" ]]; then  # your own overrides, applied last
     args+=(--params-file "$WALKER_STACK_EXTRA_PARAMS")
   fi
@@ -130,7 +136,7 @@ start_node() {  # name executable params-file
   fi
   [[ -n "${PIDS[$name]:-}" ]] || ORDER+=("$name")
   PIDS[$name]=$!
-  declare -g "CMD_${name}=$exe $params"
+  declare -g "CMD_${name}=$exe $params $*"
 }
 
 wait_gone() {  # seconds name...: wait until every named node has exited, at most this long,
@@ -175,8 +181,11 @@ on_signal() {  # once: a second Ctrl-C while stopping does not start the stop ag
 trap on_signal INT TERM
 trap 'stop_all' EXIT
 
-NODES="$(walker_stack_params --nodes "$CONTROL")" || exit 2  # the stack's one table
-while read -r name exe params; do start_node "$name" "$exe" "$params"; done <<<"$NODES"
+NODES="$(walker_stack_params --nodes "$CONTROL" "${COMPOSED[@]}")" || exit 2  # the one table
+while read -r name exe params members; do
+  # shellcheck disable=SC2086  # a container's node names, one word each
+  start_node "$name" "$exe" "$params" $members
+done <<<"$NODES"
 if [[ $PRINT == 1 ]]; then trap - EXIT; exit 0; fi
 
 # Wait for the simulator. A controller that dies (a crash, kill -9) is started again, at most
@@ -186,7 +195,7 @@ if [[ $PRINT == 1 ]]; then trap - EXIT; exit 0; fi
 RESTART_LIMIT="${WALKER_STACK_RESTARTS:-3}"
 [[ "$RESTART_LIMIT" =~ ^[0-9]+$ ]] \
   || { echo "walker_stack: WALKER_STACK_RESTARTS must be a whole number" >&2; exit 2; }
-declare -A RESTARTS=()
+declare -A RESTARTS=() ENDED=()
 SIM_STATUS=""
 while :; do
   if ! kill -0 "${PIDS[sim]}" 2>/dev/null; then
@@ -194,9 +203,13 @@ while :; do
     break
   fi
   for name in "${ORDER[@]}"; do
-    [[ "$name" == sim ]] && continue
+    [[ "$name" == sim || -n "${ENDED[$name]:-}" ]] && continue
     if ! kill -0 "${PIDS[$name]}" 2>/dev/null; then
       set +e; wait "${PIDS[$name]}"; st=$?; set -e
+      # status 0 (or the recorder's 9): it ended with the run (/walker/run_end), its work done
+      if [[ $st -eq 0 || ( "$name" == recorder && $st -eq 9 ) ]]; then
+        ENDED[$name]=$st; continue
+      fi
       n="${RESTARTS[$name]:-0}"
       if [[ "$name" != recorder && $st -ne 2 && $st -ne 7 && $n -lt $RESTART_LIMIT ]]; then
         RESTARTS[$name]=$((n + 1))
@@ -204,7 +217,7 @@ while :; do
           "$RESTART_LIMIT); the sim walks on the passive fallback until it answers" >&2
         echo "walker_stack: --- restarted after status $st ---" >>"$LOGS/$name.log"
         eval "set -- \$CMD_${name}"
-        start_node "$name" "$1" "$2"
+        start_node "$name" "$@"
         continue
       fi
       [[ $n -gt 0 ]] && echo "walker_stack: $name was restarted $n time(s) already" >&2
@@ -222,11 +235,23 @@ while :; do
 done
 
 trap - EXIT
+# every node ends by itself on the sim's /walker/run_end (the recorder after what is still queued):
+# give them a few seconds before stopping what is left
+for _ in $(seq 100); do
+  left=0
+  for name in "${ORDER[@]}"; do
+    [[ "$name" == sim || -n "${ENDED[$name]:-}" ]] && continue
+    kill -0 "${PIDS[$name]}" 2>/dev/null && left=1
+  done
+  [[ $left == 0 ]] && break
+  sleep 0.1
+done
 stop_all
 FAILED=()
 for name in "${ORDER[@]}"; do
   [[ "$name" == sim ]] && continue
-  set +e; wait "${PIDS[$name]}"; st=$?; set -e
+  if [[ -n "${ENDED[$name]:-}" ]]; then st=${ENDED[$name]}
+  else set +e; wait "${PIDS[$name]}"; st=$?; set -e; fi
   if [[ "$name" == recorder && $st -eq 9 ]]; then DATA_LOST=1; continue; fi  # gaps recorded
   if [[ $st -ne 0 ]]; then FAILED+=("$name (status $st)"); fi
   [[ "$name" == recorder && $st -eq 7 ]] && DISK_FULL=1

@@ -71,3 +71,114 @@ def test_a_message_from_a_publisher_not_yet_in_the_graph_is_held_then_decided(mo
     out = check.release()
     assert len(out) == 1 and out[0][1] == "second" and "unknown to the graph" in out[0][0]
     assert not check.held
+
+
+class _Sub:
+    """A subscription's matched-writer count, as the test sets it."""
+
+    def __init__(self) -> None:
+        self.matched = 0
+
+    def get_publisher_count(self) -> int:
+        return self.matched
+
+
+def _guard(node: _Node, sub: _Sub) -> ownership.MatchGuard:
+    return ownership.MatchGuard(node, "step_command", "dclf_controller", sub)
+
+
+def test_match_guard_takes_the_owner_without_a_graph_lookup_per_message():
+    node, sub = _Node(), _Sub()
+    node.publishers = [_Info("dclf_controller", "/walker", list(_gid(1)))]
+    sub.matched = 1
+    guard = _guard(node, sub)
+    assert guard.admit() is True
+    looked = node.lookups
+    for _ in range(100):
+        assert guard.admit() is True
+    assert node.lookups == looked  # the verdict holds until the matches change
+
+
+def test_match_guard_refuses_every_message_while_a_stranger_is_matched_and_drains_after(
+    monkeypatch,
+):
+    now = [100.0]
+    monkeypatch.setattr(ownership.time, "monotonic", lambda: now[0])
+    node, sub = _Node(), _Sub()
+    owner = _Info("dclf_controller", "/walker", list(_gid(1)))
+    node.publishers, sub.matched = [owner], 1
+    guard = _guard(node, sub)
+    assert guard.admit() is True
+    # a stranger matches (also one with the owner's name in another namespace)
+    node.publishers = [owner, _Info("dclf_controller", "/other", list(_gid(2)))]
+    sub.matched = 2
+    verdict = guard.admit()
+    assert isinstance(verdict, str) and "/other/dclf_controller" in verdict
+    assert guard.strangers == {"/other/dclf_controller"}
+    # it leaves: its samples may still be queued, so the topic stays refused for DRAIN_S
+    node.publishers, sub.matched = [owner], 1
+    guard.on_graph_change()
+    assert isinstance(guard.admit(), str)
+    now[0] += ownership.DRAIN_S + 0.01
+    assert guard.admit() is True
+
+
+def test_match_guard_notices_a_new_writer_from_the_count_before_any_event():
+    node, sub = _Node(), _Sub()
+    owner = _Info("dclf_controller", "/walker", list(_gid(1)))
+    node.publishers, sub.matched = [owner], 1
+    guard = _guard(node, sub)
+    assert guard.admit() is True
+    # matched, but not in the graph yet (its node name unknown, or not listed at all): held
+    node.publishers = [owner, _Info(ownership.UNKNOWN_NODE, "/", list(_gid(5)))]
+    sub.matched = 2
+    assert guard.admit() is None
+    node.publishers = [owner]
+    assert guard.admit() is None  # two matched, one known owner
+
+
+def test_match_guard_releases_held_messages_only_when_the_unknown_writer_proved_the_owners(
+    monkeypatch,
+):
+    now = [0.0]
+    monkeypatch.setattr(ownership.time, "monotonic", lambda: now[0])
+    node, sub = _Node(), _Sub()
+    node.publishers = [_Info(ownership.UNKNOWN_NODE, "/", list(_gid(1)))]
+    sub.matched = 1
+    guard = _guard(node, sub)
+    assert guard.admit() is None
+    guard.hold("a")
+    guard.hold("b")
+    assert guard.release() == []  # still unknown: kept, in order
+    node.publishers = [_Info("dclf_controller", "/walker", list(_gid(1)))]  # it is the owner
+    assert guard.release() == [(True, "a"), (True, "b")]
+    # an unknown writer that leaves before the graph names it: what it sent is refused
+    node.publishers = [
+        _Info("dclf_controller", "/walker", list(_gid(1))),
+        _Info(ownership.UNKNOWN_NODE, "/", list(_gid(7))),
+    ]
+    sub.matched = 2
+    assert guard.admit() is None
+    guard.hold("forged?")
+    node.publishers = [_Info("dclf_controller", "/walker", list(_gid(1)))]
+    sub.matched = 1
+    ((verdict, payload),) = guard.release()
+    assert payload == "forged?" and isinstance(verdict, str) and "left" in verdict
+    # a writer never known within HOLD_S: refused
+    node.publishers = [_Info(ownership.UNKNOWN_NODE, "/", list(_gid(8)))]
+    guard.on_graph_change()  # the matched event of the swap (the count alone did not change)
+    assert guard.admit() is None
+    guard.hold("late")
+    now[0] += ownership.HOLD_S + 0.1
+    ((verdict, payload),) = guard.release()
+    assert payload == "late" and "unknown to the graph" in verdict
+
+
+def test_owner_check_mode_names_the_allowed_values(monkeypatch):
+    monkeypatch.setenv(ownership.OWNER_CHECKS_ENV, "fast")
+    try:
+        ownership.owner_check_mode()
+    except ValueError as exc:
+        assert "graph, message, off" in str(exc)
+    else:
+        raise AssertionError("a bad mode was accepted")

@@ -10,7 +10,13 @@ import time
 
 import pytest
 from conftest import PYTHON, ROOT
-from stack_helpers import STACK, read_topics, run_walker_sim, write_scenario
+from stack_helpers import (
+    STACK,
+    assert_walked_its_own_run,
+    read_topics,
+    rejected_by,
+    write_scenario,
+)
 
 WALK = (
     "name: {name}\nsteps: {steps}\nlambda: 0.5\nslope: {slope}\nreference: fixed\ncontrol: dclf\n"
@@ -50,42 +56,6 @@ def _domain_printed(out: str) -> int:
     m = re.search(r"ROS domain (\d+)", out)
     assert m, out
     return int(m.group(1))
-
-
-def assert_walked_its_own_run(bag, scenario, steps, tmp_path, forged=lambda m: False) -> dict:
-    """The bag holds exactly one run, message for message the one walker_sim walks (less the
-    ``forged`` messages a test sent, which the recorder records as what was on the wire)."""
-    rows = run_walker_sim(tmp_path / f"sim_{bag.parent.name}", scenario, steps)
-    msgs = read_topics(bag)
-    real = {t: [m for m in lst if not forged(m)] for t, lst in msgs.items()}
-    mids = real["/walker/mid_stance"]
-    assert [m.step for m in mids] == list(range(steps + 1))
-    assert [m.step for m in real["/walker/step_command"]] == list(range(steps + 1))
-    assert [m.step for m in real["/walker/foot_strike"]] == list(range(steps))
-    for m, row in zip(mids, rows, strict=True):
-        assert abs(m.theta_dot_true - float(row["theta_dot_mid"])) <= 1e-9, m.step
-    diag_sim = [
-        {kv.key: kv.value for kv in s.values}
-        for d in msgs["/diagnostics"]
-        for s in d.status
-        if s.name == "/walker/sim"
-    ]
-    assert diag_sim and all(v.get("fallback active for") == "none" for v in diag_sim)
-    return msgs
-
-
-def rejected_by(msgs: dict, node: str) -> dict[str, int]:
-    """What ``node`` last said on /diagnostics it rejected, by topic."""
-    last: dict[str, int] = {}
-    for d in msgs["/diagnostics"]:
-        for st in d.status:
-            if st.name == f"/walker/{node}":
-                last = {
-                    kv.key[len("rejected ") :]: int(kv.value)
-                    for kv in st.values
-                    if kv.key.startswith("rejected ")
-                }
-    return last
 
 
 PAPER = ROOT / "config" / "scenarios" / "paper_1_push.yaml"

@@ -56,6 +56,35 @@ def nodes_for(control: str) -> list[StackNode]:
     return [n for n in STACK_NODES if control == "dclf" or not n.controlled_only]
 
 
+#: ``walker_stack --composed``: the processes of a composed run, each a ``walker_container`` of
+#: these nodes (a group is named after its first node). The control loop in one process - every
+#: tick's joint state and torque, every step's events, between nodes on one executor - and the
+#: recorder in its own: it writes three messages a tick, and on a second core it keeps up with
+#: the loop instead of taking its time slices (``make bench`` measures both layouts).
+COMPOSED_GROUPS: tuple[tuple[str, ...], ...] = (
+    ("recorder",),
+    ("sim", "slope_estimator", "gait_supervisor", "dclf_controller", "swing_controller"),
+)
+CONTAINER = "walker_container"
+
+
+def processes_for(control: str, composed: bool) -> list[tuple[str, str, list[StackNode]]]:
+    """(process name, executable, its nodes) in start order: one process a node, or the
+    ``COMPOSED_GROUPS`` as containers (a group of one node stays that node's own executable)."""
+    nodes = nodes_for(control)
+    if not composed:
+        return [(n.name, n.executable, [n]) for n in nodes]
+    by_name = {n.name: n for n in nodes}
+    out = []
+    for group in COMPOSED_GROUPS:
+        members = [by_name[g] for g in group if g in by_name]
+        if len(members) == 1:
+            out.append((members[0].name, members[0].executable, members))
+        elif members:
+            out.append((members[0].name, CONTAINER, members))
+    return out
+
+
 def overlay(
     scenario_file: Path,
     bag: str,
@@ -106,6 +135,12 @@ def main(argv: list[str] | None = None) -> int:
         choices=("dclf", "passive"),
         help="print the nodes to start (name executable params-file), one a line",
     )
+    p.add_argument(
+        "--composed",
+        action="store_true",
+        help="with --nodes: the processes of a composed run (name executable params-files "
+        "[node ...], the files comma-separated)",
+    )
     p.add_argument("--scenario")
     p.add_argument("--bag")
     p.add_argument("--out", help="overlay YAML to write")
@@ -116,8 +151,10 @@ def main(argv: list[str] | None = None) -> int:
     )
     args = p.parse_args(argv)
     if args.nodes:
-        for n in nodes_for(args.nodes):
-            print(n.name, n.executable, n.params_file)
+        for name, exe, members in processes_for(args.nodes, args.composed):
+            files = ",".join(m.params_file for m in members)
+            names = " ".join(m.name for m in members) if exe == CONTAINER else ""
+            print(name, exe, files, names)
         return 0
     if not (args.scenario and args.bag and args.out):
         p.error("--scenario, --bag and --out are required (or --nodes)")

@@ -35,8 +35,8 @@ class DclfControllerNode(WalkerNode):
 
     PARAMS = node_params.DCLF_CONTROLLER
 
-    def __init__(self) -> None:
-        super().__init__("dclf_controller")
+    def __init__(self, cli_args: list[str] | None = None) -> None:
+        super().__init__("dclf_controller", cli_args=cli_args)
         p = self.p
         check_step_limits(p)
         self.params = DclfParams(

@@ -30,8 +30,8 @@ class GaitSupervisorNode(WalkerNode):
 
     PARAMS = node_params.GAIT_SUPERVISOR
 
-    def __init__(self) -> None:
-        super().__init__("gait_supervisor")
+    def __init__(self, cli_args: list[str] | None = None) -> None:
+        super().__init__("gait_supervisor", cli_args=cli_args)
         p = self.p
         fixed = p["theta_dot_ref_fixed"] if p["theta_dot_ref_fixed"] != 0.0 else math.nan
         self.supervisor = GaitSupervisor(

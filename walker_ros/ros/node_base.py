@@ -14,7 +14,9 @@ from typing import Any
 
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock, ClockType
+from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -22,10 +24,11 @@ from rclpy.serialization import deserialize_message
 from rclpy.signals import SignalHandlerOptions
 from rclpy.time import Time as RclTime
 
-from walker_ros import exit_codes
-from walker_ros.core.control.step_join import OutOfWindow, StepJoin
-from walker_ros.ros import ownership, qos
+from walker_ros import cdr, exit_codes
+from walker_ros.core.control.step_join import OutOfWindow, StepJoin, StepWindow
+from walker_ros.ros import ownership, profile, qos
 from walker_ros.ros.params import (
+    EXIT_ON_RUN_END,
     SHARED,
     ConfigError,
     ParamSpec,
@@ -43,14 +46,18 @@ EXIT_CONFIG = exit_codes.BAD_INPUT
 class CountingPublisher:
     """A publisher and the number of messages it sent, so a recording can be checked against it."""
 
-    def __init__(self, pub, counters: Counter) -> None:
+    def __init__(self, pub, counters: Counter, prof: profile.Profile | None = None) -> None:
         self.pub = pub
         self.counters = counters
         self.key = f"published {pub.topic_name}"
         self.sent = 0
+        if prof is not None:  # WALKER_ROS_PROFILE=1: the middleware's write, timed
+            self._write = prof.timed("publish", pub.topic_name, pub.publish)
+        else:
+            self._write = pub.publish
 
     def publish(self, msg) -> None:
-        self.pub.publish(msg)
+        self._write(msg)
         self.sent += 1
         self.counters[self.key] = self.sent
 
@@ -88,11 +95,17 @@ class SimTimeNode(Node):
 class WalkerNode(SimTimeNode):
     """Base of the walker nodes. Subclasses declare ``PARAMS`` and set ``exit_code`` to stop.
 
-    Every node of the stack runs on sim time by default (``use_sim_time`` true unless a
-    parameters file or ``-p`` says otherwise). Two keep their clock on sim time themselves
-    (``USE_SIM_TIME = None``: ``use_sim_time`` false, no second /clock reader): the simulator,
-    which is the clock, at the time of its current tick, and the recorder, which reads every
-    /clock anyway, at the last one it recorded."""
+    A node is a component: it is built from its own arguments (``cli_args``: ``--ros-args``
+    with ``--params-file``/``-p``, exactly what ``ros2 run`` would pass, or None for the process's
+    command line) and can be added to any executor, alone in its process (``run_node``) or with
+    other nodes of its run (``walker_ros.ros.container``).
+
+    Every node's clock is sim time, and no node but the recorder reads /clock (#20: one more
+    reader of every tick's /clock per node cost the loop): the simulator sets its clock to its
+    current tick, the recorder to the last /clock it recorded, and every other node to the latest
+    stamp of the owner-checked messages it has taken (``CLOCK_FROM_MESSAGES``) - the sim time of
+    the event or tick it is answering. ``use_sim_time`` is false on every node and may not be
+    changed while it runs (a wall-clock stamp beside sim-time ones would mix two time bases)."""
 
     PARAMS: tuple[ParamSpec, ...] = ()
     DIAGNOSTICS_PERIOD_S = 1.0
@@ -101,21 +114,40 @@ class WalkerNode(SimTimeNode):
     #: need numba).
     COMPILED: tuple[str, ...] = ()
 
-    #: The default of ``use_sim_time``; None: always False, the node sets its clock to sim time
-    #: itself (``set_sim_time_ns``)
-    USE_SIM_TIME: bool | None = True
+    #: None: ``use_sim_time`` false, the node's clock is sim time that it sets itself
+    #: (``set_sim_time_ns``). Kept as a class attribute for nodes of one's own that want rclpy's
+    #: /clock time source (True).
+    USE_SIM_TIME: bool | None = None
+    #: whether the clock follows the stamps of the messages the node takes (False: the node sets
+    #: it itself - the simulator, the recorder)
+    CLOCK_FROM_MESSAGES = True
+    #: whether the node ends when the simulator ends its run (``exit_on_run_end``); False: the
+    #: simulator, which is the one ending it
+    FOLLOWS_RUN_END = True
+    #: seconds a node keeps taking messages after the run ended, before it ends (the recorder:
+    #: what is still queued)
+    RUN_END_DRAIN_S = 0.25
 
-    def __init__(self, name: str, namespace: str = "walker") -> None:
-        given = given_parameters(command_line(), f"/{namespace}/{name}")
+    def __init__(
+        self, name: str, namespace: str = "walker", cli_args: list[str] | None = None
+    ) -> None:
+        #: this node's arguments (``--ros-args ...``): its own when composed, else the process's
+        self.node_args = list(cli_args) if cli_args is not None else command_line()
+        given = given_parameters(self.node_args, f"/{namespace}/{name}")
         overrides = None
         if self.USE_SIM_TIME is None:
             overrides = [Parameter("use_sim_time", value=False)]
         elif "use_sim_time" not in given.own | given.wildcard:
             overrides = [Parameter("use_sim_time", value=self.USE_SIM_TIME)]
-        super().__init__(name, namespace=namespace, parameter_overrides=overrides)
+        extra: dict[str, Any] = {}
+        if cli_args is not None:  # a component: its own arguments, not the container's
+            extra = {"cli_args": list(cli_args), "use_global_arguments": False}
+        super().__init__(name, namespace=namespace, parameter_overrides=overrides, **extra)
+        self._sim_ns = 0
         if self.USE_SIM_TIME is None:  # a clock on sim time that the node sets itself
             self.get_clock()._set_ros_time_is_active(True)
             self.set_sim_time_ns(0)
+            self.add_on_set_parameters_callback(self._fixed_use_sim_time)
         self._steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.exit_code: int | None = None
         names = {s.name for s in self.PARAMS}
@@ -137,8 +169,9 @@ class WalkerNode(SimTimeNode):
                     self.from_scenario.append(s.name)
         # The time scale and the sensor noise are shared by the whole stack (config/walker.yaml,
         # section "/**"): every node has them.
+        shared = [*SHARED, EXIT_ON_RUN_END] if self.FOLLOWS_RUN_END else SHARED
         self.p = declare_all(
-            self, [*self.PARAMS, *(s for s in SHARED if s.name not in names)], defaults
+            self, [*self.PARAMS, *(s for s in shared if s.name not in names)], defaults
         )
         self.rejected: Counter[str] = Counter()
         self.counters: Counter[str] = Counter()
@@ -149,10 +182,46 @@ class WalkerNode(SimTimeNode):
         )
         self._diag_timer = self.wall_timer(self.DIAGNOSTICS_PERIOD_S, self.publish_diagnostics)
         self._held: list[Callable[[], bool]] = []  # per owner check: decide its held messages
+        self.match_guards: list[ownership.MatchGuard] = []
+        #: WALKER_ROS_PROFILE=1: where this node's time goes (printed when it ends)
+        self.profile: profile.Profile | None = profile.Profile() if profile.enabled() else None
+        self._strangers_reported: set[tuple[str, str]] = set()
         self._held_timer = None
         self._guard_clock_subscription()
+        self.run_end: tuple[int, str] | None = None  # (the sim's status, why) once it ended
+        if self.FOLLOWS_RUN_END:
+            from walker_msgs.msg import RunEnd
+
+            self.subscribe(RunEnd, qos.RUN_END, self._on_run_end, qos.EVENTS)
         for module in self.COMPILED:
             importlib.import_module(module).prepare()
+
+    def _on_run_end(self, msg) -> None:
+        if self.run_end is not None:
+            return
+        self.run_end = (int(msg.status), str(msg.reason)[:200])
+        if not self.p["exit_on_run_end"]:
+            self.get_logger().info(
+                f"the run ended ({self.run_end[1]}, status {self.run_end[0]}); staying "
+                "(exit_on_run_end is false)"
+            )
+            return
+        self.get_logger().info(
+            f"the run ended ({self.run_end[1]}, status {self.run_end[0]}); ending this node"
+        )
+        timer = None
+
+        def once() -> None:
+            if timer is not None:
+                timer.cancel()
+            self.end_with_run()
+
+        timer = self.wall_timer(self.RUN_END_DRAIN_S, once)
+
+    def end_with_run(self) -> None:
+        """The run has ended: end this node with status 0 (a node may end with its own)."""
+        if self.exit_code is None:
+            self.exit_code = EXIT_OK
 
     def _guard_clock_subscription(self) -> None:
         """rclpy's own /clock reader (``use_sim_time``) raises on a stamp it cannot represent (a
@@ -178,7 +247,18 @@ class WalkerNode(SimTimeNode):
     def set_sim_time_ns(self, ns: int) -> None:
         """``USE_SIM_TIME = None``: the node's clock (every stamp it makes: diagnostics,
         parameter events) reads this sim time until the next call."""
+        self._sim_ns = ns
         self.get_clock().set_ros_time_override(RclTime(nanoseconds=ns))
+
+    def _fixed_use_sim_time(self, params) -> SetParametersResult:
+        for prm in params:
+            if prm.name == "use_sim_time" and prm.value is not False:
+                return SetParametersResult(
+                    successful=False,
+                    reason="use_sim_time is fixed (false): every walker node keeps sim time from "
+                    "the stack's own stamps",
+                )
+        return SetParametersResult(successful=True)
 
     def wall_timer(self, period_s: float, callback: Callable[[], None]):
         """A timer on the steady clock: it runs whether or not /clock is being published (the
@@ -189,7 +269,7 @@ class WalkerNode(SimTimeNode):
     def publisher(self, msg_type, topic: str, profile) -> CountingPublisher:
         """A publisher that counts what it sent (reported on /diagnostics as 'published ...')."""
         pub = self.create_publisher(msg_type, topic, profile)
-        return CountingPublisher(pub, self.counters)
+        return CountingPublisher(pub, self.counters, self.profile)
 
     # -- input --------------------------------------------------------------------------------
     def subscribe(
@@ -212,6 +292,10 @@ class WalkerNode(SimTimeNode):
 
         def on_bytes(data: bytes) -> None:
             try:
+                if follow_clock:  # the sim time of what the node is answering
+                    stamp = cdr.leading_stamp_ns(data)
+                    if stamp is not None and stamp > self._sim_ns:
+                        self.set_sim_time_ns(stamp)
                 if fast is not None:
                     values = fast[0](data)
                     if values is not None:
@@ -229,9 +313,103 @@ class WalkerNode(SimTimeNode):
         if profile is qos.EVENTS:
             profile = qos.EVENTS_READER
         owner = owner or ownership.OWNERS.get(topic)
-        if owner is None or not checks_owners():
+        follow_clock = owner is not None and self.USE_SIM_TIME is None and self.CLOCK_FROM_MESSAGES
+        mode = ownership.owner_check_mode()
+        prof = self.profile
+        full_topic = self.resolve_topic_name(topic)
+        if owner is None or mode == "off" or mode == "message":
+            if prof is not None:
+                on_bytes = prof.timed("take", full_topic, on_bytes)
+        if owner is None or mode == "off":
             self.create_subscription(msg_type, topic, on_bytes, profile, raw=True)
             return
+        if mode == "message":
+            self._subscribe_checked_per_message(msg_type, topic, on_bytes, profile, owner)
+            return
+        guard = ownership.MatchGuard(self, topic, owner)
+        admit = guard.admit if prof is None else prof.timed("check", full_topic, guard.admit)
+
+        def take(verdict, data: bytes) -> None:
+            if verdict is True:
+                if guard.refusing:
+                    guard.refusing = False
+                    self._owner_back(guard)
+                on_bytes(data)
+            else:
+                self.reject(topic, str(verdict))
+                self._stranger_seen(guard)
+
+        def release() -> bool:
+            for verdict, data in guard.release():
+                take(verdict, data)
+            return bool(guard.held)
+
+        def on_guarded(data: bytes) -> None:
+            if guard.held:  # keep the order: behind the held ones
+                guard.hold(data)
+                release()
+                return
+            verdict = admit()
+            if verdict is None:
+                guard.hold(data)
+                self._look_again()
+                return
+            take(verdict, data)
+
+        if prof is not None:
+            on_guarded = prof.timed("take", full_topic, on_guarded)
+
+        def on_matched(_info) -> None:
+            guard.on_graph_change()
+            if guard.strangers:
+                self._stranger_seen(guard)
+            if guard.held:
+                release()
+
+        self._held.append(release)
+        guard.sub = self.create_subscription(
+            msg_type,
+            topic,
+            on_guarded,
+            profile,
+            raw=True,
+            event_callbacks=SubscriptionEventCallbacks(matched=on_matched),
+        )
+        self.match_guards.append(guard)
+
+    def _owner_back(self, guard: ownership.MatchGuard) -> None:
+        """Only the owner publishes on ``guard``'s topic again, after messages on it were
+        refused: the node's step windows forget their current step (``StepWindow.reset``), so the
+        run's steps - which went on meanwhile - are plausible again from the next one."""
+        for value in vars(self).values():
+            window = value.window if isinstance(value, StepJoin) else value
+            if isinstance(window, StepWindow):
+                window.reset()
+        self.counters["owner back after refusals"] += 1
+        self.get_logger().info(
+            f"only {guard.owner} publishes on {guard.topic} again: taking its messages"
+        )
+        self.set_status(DiagnosticStatus.OK, "ok")
+
+    def _stranger_seen(self, guard: ownership.MatchGuard) -> None:
+        """A stranger publishes on a topic this node takes from its owner: say so once per
+        stranger and topic (an ERROR line and diagnostics), and count it."""
+        for who in sorted(guard.strangers):
+            key = (guard.topic, who)
+            if key in self._strangers_reported:
+                continue
+            self._strangers_reported.add(key)
+            self.counters["strangers seen"] += 1
+            self.get_logger().error(
+                f"{who} publishes on {guard.topic}, which only {guard.owner} may: messages on it "
+                "are refused while it is there (the run walks its fallbacks); find and stop that "
+                "node, or run in a ROS domain of your own"
+            )
+            self.set_status(DiagnosticStatus.ERROR, f"stranger {who} on {guard.topic}")
+
+    def _subscribe_checked_per_message(self, msg_type, topic, on_bytes, profile, owner) -> None:
+        """``WALKER_ROS_OWNER_CHECKS=message``: each message's publisher GID against the
+        owner's (``ownership.TopicOwner``; needs the SingleThreadedExecutor's message info)."""
         check = ownership.TopicOwner(self, topic, owner)
 
         def take(verdict, data: bytes) -> None:
@@ -382,25 +560,43 @@ class WalkerNode(SimTimeNode):
 
 
 def run_node(factory: Callable[[], WalkerNode], prog: str, argv: list[str] | None = None) -> int:
-    """Start ROS, build the node, spin until it sets ``exit_code`` or a signal arrives.
+    """Start ROS, build the node, spin until it sets ``exit_code`` or a signal arrives: one node
+    in its process, as ``ros2 run walker_ros <exe>`` starts it (``run_nodes`` with one)."""
+    return run_nodes([(factory, prog)], prog, argv)
 
-    SIGINT and SIGTERM stop the loop within 0.25 s; a node class with ``DRAIN_S > 0`` (the
-    recorder) first keeps taking queued messages for ``DRAIN_S`` seconds, so nothing already sent
-    is lost.
+
+def run_nodes(
+    components: list[tuple[Callable[..., WalkerNode], str]],
+    prog: str,
+    argv: list[str] | None = None,
+    cli_args: list[str] | None = None,
+) -> int:
+    """Start ROS, build every component (``(node class, its program name)``), add them all to one
+    executor and spin until every node has set ``exit_code`` or a signal arrives.
+
+    ``cli_args``: the ``--ros-args`` each component is built with (None: the process's command
+    line, as for one node). SIGINT and SIGTERM stop the loop within 0.25 s; a node class with
+    ``DRAIN_S > 0`` (the recorder) first keeps taking queued messages for ``DRAIN_S`` seconds, so
+    nothing already sent is lost. Then each node's ``on_shutdown`` runs, those that drain last.
+    The status: the first node's (the simulator's, in a container that holds it) unless another
+    node failed (not 0 and not DATA_LOST), whose status it then is.
     """
     args = sys.argv if argv is None else argv
     if "-h" in args[1:] or "--help" in args[1:]:
-        return _help(factory, prog)
-    drain_s = float(getattr(factory, "DRAIN_S", 0.0))
+        return _help(components[0][0], prog)
+    factories = [f for f, _ in components]
+    drain_s = max(float(getattr(f, "DRAIN_S", 0.0)) for f in factories)
     set_command_line(args)
-    grace_s = float(getattr(factory, "STOP_GRACE_S", STOP_GRACE_S))
+    grace_s = max(float(getattr(f, "STOP_GRACE_S", STOP_GRACE_S)) for f in factories)
     stop = _StopSignals(prog, grace_s=drain_s + grace_s)
     try:
+        ownership.owner_check_mode()  # a bad WALKER_ROS_OWNER_CHECKS: refused at once
         # Our own SIGINT/SIGTERM handling: it only asks the loop below to stop, so the context is
         # never shut down under a spinning executor (seen to hang the EventsExecutor).
         stop.install()
         watch_launcher(prog)
         rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+        executor = make_executor()
     except Exception as exc:  # e.g. a --params-file that is missing or not YAML
         print(
             f"{prog}: cannot start: {exc}\n{prog}: check the --ros-args (and that every "
@@ -408,56 +604,94 @@ def run_node(factory: Callable[[], WalkerNode], prog: str, argv: list[str] | Non
             file=sys.stderr,
         )
         return EXIT_CONFIG
-    node: WalkerNode | None = None
+    nodes: list[tuple[WalkerNode, str]] = []
     code = EXIT_OK
-    try:
-        node = factory()
-    except ConfigError as exc:
-        print(f"{prog}: {exc}", file=sys.stderr)
-        code = EXIT_CONFIG
-    if node is not None:
+    for factory, name in components:
+        try:
+            node = factory() if cli_args is None else factory(cli_args=cli_args)
+        except ConfigError as exc:
+            print(f"{name}: {exc}", file=sys.stderr)
+            code = EXIT_CONFIG
+            break
+        nodes.append((node, name))
+    if code == EXIT_CONFIG:
+        for node, _ in nodes:
+            node.destroy_node()
+        nodes = []
+    for node, _ in nodes:
         details = node.ready_details()
         node.get_logger().info("ready" + (f": {details}" if details else ""))
-        executor = make_executor(bool(getattr(factory, "CHECKS_OWNERS", True)))
         executor.add_node(node)
+    if nodes:
         wait = 0.25  # how soon a signal is noticed
+        crashed = False
         try:
-            while rclpy.ok() and node.exit_code is None and stop.signum is None:
+            while rclpy.ok() and stop.signum is None and any(n.exit_code is None for n, _ in nodes):
                 executor.spin_once(timeout_sec=wait)
             if stop.signum is not None:
                 end = time.monotonic() + drain_s
                 while time.monotonic() < end:
                     executor.spin_once(timeout_sec=0.02)
-            code = node.exit_code if node.exit_code is not None else EXIT_OK
         except (KeyboardInterrupt, ExternalShutdownException):
-            code = EXIT_OK if node.exit_code is None else node.exit_code
+            pass
         except Exception as exc:  # a bug in a callback: say so in one line, keep the traceback
             import traceback
 
             print(f"{prog}: crashed: {type(exc).__name__}: {exc}", file=sys.stderr, flush=True)
             traceback.print_exc()
-            code = exit_codes.CRASH
+            crashed = True
         finally:
-            node.on_shutdown()
-            if code == EXIT_OK and node.exit_code not in (None, EXIT_OK):
-                code = node.exit_code  # set while shutting down (the recorder's last write)
+            codes = _shut_down(nodes)
+            code = exit_codes.CRASH if crashed else _combined(codes, nodes)
             stop.work_done(code)
-            sent = {
-                k[len("published ") :]: v
-                for k, v in node.counters.items()
-                if k.startswith("published ")
-            }
-            if sent:  # what this node says it sent, for checking recordings against
-                print(
-                    f"{prog}: published " + ", ".join(f"{t} {n}" for t, n in sorted(sent.items())),
-                    flush=True,
-                )
             executor.shutdown()
-            node.destroy_node()
+            for node, _ in nodes:
+                node.destroy_node()
     if rclpy.ok():
         rclpy.shutdown()
     stop.ended()
     return code
+
+
+def _shut_down(nodes: list[tuple[WalkerNode, str]]) -> list[int]:
+    """Each node's ``on_shutdown`` (those that drain - the recorder - last), its 'published' line
+    and its status."""
+    order = sorted(nodes, key=lambda item: float(getattr(item[0], "DRAIN_S", 0.0)) > 0)
+    for node, _ in order:
+        node.on_shutdown()
+    codes = []
+    for node, name in nodes:
+        sent = {
+            k[len("published ") :]: v
+            for k, v in node.counters.items()
+            if k.startswith("published ")
+        }
+        if sent:  # what this node says it sent, for checking recordings against
+            print(
+                f"{name}: published " + ", ".join(f"{t} {n}" for t, n in sorted(sent.items())),
+                flush=True,
+            )
+        if node.profile is not None:
+            print("\n".join(node.profile.lines(node.get_fully_qualified_name())), flush=True)
+        codes.append(node.exit_code if node.exit_code is not None else EXIT_OK)
+    return codes
+
+
+def _combined(codes: list[int], nodes: list[tuple[WalkerNode, str]]) -> int:
+    """One status for a process of several nodes (see ``run_nodes``)."""
+    failed = [
+        (c, name)
+        for c, (_, name) in zip(codes[1:], nodes[1:], strict=True)
+        if c not in (EXIT_OK, exit_codes.DATA_LOST)
+    ]
+    if len(nodes) > 1:
+        for c, name in failed:
+            print(f"{name}: ended with status {c}", file=sys.stderr, flush=True)
+    if failed and codes[0] in (EXIT_OK, exit_codes.FELL):
+        return failed[0][0]
+    if codes[0] == EXIT_OK and exit_codes.DATA_LOST in codes:
+        return exit_codes.DATA_LOST
+    return codes[0]
 
 
 #: seconds a node may take to end after SIGINT/SIGTERM (beyond its DRAIN_S) before it is ended
@@ -506,8 +740,15 @@ class _StopSignals:
         threading.Thread(target=self._watch, args=(rfd,), daemon=True, name="stop").start()
 
     def work_done(self, code: int) -> None:
+        """The node's work is done (bag closed, everything sent): from now on SIGINT/SIGTERM are
+        ignored - a launcher stopping what is left may signal a node that ends by itself, and
+        the interpreter's finalisation puts back the default action (which ended such a node
+        with status 143); the watch thread still ends a teardown that hangs."""
         self.code = code
         self._done_at = time.monotonic()
+        if threading.current_thread() is threading.main_thread():
+            signal.signal(signal.SIGINT, signal.SIG_IGN)
+            signal.signal(signal.SIGTERM, signal.SIG_IGN)
 
     def ended(self) -> None:
         self._ended.set()
@@ -622,29 +863,20 @@ def _alive(pid: int) -> bool:
         return True
 
 
-def checks_owners() -> bool:
-    """Whether the nodes check each message's publisher (``ownership``): with the
-    SingleThreadedExecutor, the default. rclpy 9.1.2's EventsExecutor raises SystemError for a
-    callback that takes the message info, so WALKER_ROS_EXECUTOR=events runs faster without."""
+def make_executor():
+    """rclpy's EventsExecutor (the default: the owner checks are graph-based and need no message
+    info), or the SingleThreadedExecutor with ``WALKER_ROS_EXECUTOR=single`` and always with
+    ``WALKER_ROS_OWNER_CHECKS=message`` (per-message publisher checks need its message info)."""
     import os
 
-    return os.environ.get("WALKER_ROS_EXECUTOR", "single") != "events"
+    chosen = os.environ.get("WALKER_ROS_EXECUTOR", "events")
+    if chosen not in ("events", "single"):
+        raise ValueError(f"WALKER_ROS_EXECUTOR={chosen!r} is not one of events, single")
+    if chosen == "single" or ownership.owner_check_mode() == "message":
+        return SingleThreadedExecutor()
+    from rclpy.experimental import EventsExecutor
 
-
-def make_executor(owner_checks: bool = True):
-    """The SingleThreadedExecutor, which hands over each message's publisher (the owner checks),
-    or rclpy's EventsExecutor with WALKER_ROS_EXECUTOR=events (more control ticks per second of
-    the lockstep stack, see README; no owner checks). A node with no owner-checked subscription
-    (``CHECKS_OWNERS = False``: the recorder, which records every publisher) gets the faster
-    EventsExecutor unless WALKER_ROS_EXECUTOR=single is set."""
-    import os
-
-    chosen = os.environ.get("WALKER_ROS_EXECUTOR")
-    if chosen == "events" or (chosen is None and not owner_checks):
-        from rclpy.experimental import EventsExecutor
-
-        return EventsExecutor()
-    return SingleThreadedExecutor()
+    return EventsExecutor()
 
 
 def _help(factory, prog: str) -> int:

@@ -234,7 +234,10 @@ def declare_all(
     overrides = dict(getattr(node, "_parameter_overrides", {}))
     known = {s.name for s in specs} | {"use_sim_time", "start_type_description_service"}
     unknown = sorted(n for n in overrides if n not in known and not n.startswith("qos_overrides."))
-    given = given_parameters(_COMMAND_LINE, node.get_fully_qualified_name())
+    args = getattr(node, "node_args", None)
+    given = given_parameters(
+        _COMMAND_LINE if args is None else args, node.get_fully_qualified_name()
+    )
     ignored = [u for u in unknown if u in given.wildcard and u not in given.own]
     unknown = [u for u in unknown if u not in ignored]
     if ignored:  # meant for other nodes (a "/**" section): ignored, as ROS nodes do
@@ -302,6 +305,12 @@ SCENARIO = ParamSpec(
     "paper_2_changing_slope",
     "scenario file, or the name of a shipped one (config/scenarios/); every node that needs "
     "something from it reads the same file",
+)
+EXIT_ON_RUN_END = ParamSpec(
+    "exit_on_run_end",
+    True,
+    "end this node (status 0) when the simulator ends its run (walker_msgs/RunEnd on "
+    "/walker/run_end); false: keep running until stopped",
 )
 TIME_SCALE = [CONTROL_RATE, LEG_LENGTH, GRAVITY]
 SHARED = [*TIME_SCALE, SENSOR_NOISE]  # declared by every node (config/walker.yaml "/**")

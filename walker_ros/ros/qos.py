@@ -93,6 +93,7 @@ GAIT_REFERENCE = "gait_reference"
 STEP_COMMAND = "step_command"
 HIP_TORQUE = "hip_torque"
 DISTURBANCE_OUTCOME = "disturbance_outcome"
+RUN_END = "run_end"
 CLOCK_TOPIC = "/clock"
 RECORDED_CLOCK = "recorded_clock"  # under the recorder node's name: /walker/recorder/recorded_clock
 DIAGNOSTICS_TOPIC = "/diagnostics"
@@ -123,6 +124,7 @@ WALKER_TOPICS: dict[str, tuple[str, QoSProfile]] = {
     _abs(HIP_TORQUE): ("walker_msgs/msg/HipTorque", CONTROL),
     _abs(DISTURBANCE_TOPIC): ("walker_msgs/msg/Disturbance", DISTURBANCE),
     _abs(DISTURBANCE_OUTCOME): ("walker_msgs/msg/DisturbanceOutcome", EVENTS),
+    _abs(RUN_END): ("walker_msgs/msg/RunEnd", EVENTS),
     DIAGNOSTICS_TOPIC: ("diagnostic_msgs/msg/DiagnosticArray", DIAGNOSTICS),
     # every node's parameter changes (rclpy's own QoS for them): the analysis takes the lambda
     # in force at each step from here

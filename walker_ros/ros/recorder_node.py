@@ -24,6 +24,7 @@ import time
 from pathlib import Path
 
 from rcl_interfaces.srv import GetParameters, ListParameters
+from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.parameter import parameter_value_to_python
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
@@ -33,7 +34,7 @@ from walker_ros.bag import gaps
 from walker_ros.bag.metadata import qos_dict
 from walker_ros.bag.writer import BagWriteError, BagWriter
 from walker_ros.core.sim.scenario import ScenarioError, parse_scenario_bytes, read_scenario_bytes
-from walker_ros.ros import node_params, qos
+from walker_ros.ros import node_params, ownership, qos
 from walker_ros.ros.node_base import WalkerNode, run_node
 from walker_ros.ros.params import ConfigError
 from walker_ros.ros.paths import scenario_path
@@ -55,9 +56,7 @@ class RecorderNode(WalkerNode):
     """Recorder node (see the module docstring)."""
 
     DRAIN_S = 0.5
-    #: it records every publisher (no owner checks), so it spins the faster EventsExecutor: with
-    #: the SingleThreadedExecutor it lagged further behind the sim (a kill -9 lost 1.5 s of sim)
-    CHECKS_OWNERS = False
+    RUN_END_DRAIN_S = 1.0  # what is still queued, and the other nodes' last words, go in first
     #: closing a long bag (summary, index, metadata.yaml, fsync) on a loaded machine may take a
     #: while; the launchers wait longer for the recorder than for the other nodes
     STOP_GRACE_S = 25.0
@@ -65,10 +64,11 @@ class RecorderNode(WalkerNode):
     # sim time from the /clock it records (a time-source reader of /clock would cost a second
     # Python callback per tick, and the sim paces itself on how fast the recorder is)
     USE_SIM_TIME = None
+    CLOCK_FROM_MESSAGES = False
     PARAMS = node_params.RECORDER
 
-    def __init__(self) -> None:
-        super().__init__("recorder")
+    def __init__(self, cli_args: list[str] | None = None) -> None:
+        super().__init__("recorder", cli_args=cli_args)
         p = self.p
         if not p["bag_path"]:
             raise ConfigError("parameter 'bag_path' is empty; allowed: a directory path to create")
@@ -100,6 +100,7 @@ class RecorderNode(WalkerNode):
         self.scenario_attached = False
         # ticks that never arrived (stamps of /clock and the joint states more than a tick apart)
         self.gaps = gaps.GapTracker(p["control_rate_hz"])
+        self.tick_ns = 1e9 / p["control_rate_hz"]
         if scenario is not None:
             self.attach_scenario_bytes(*scenario)
         # What has been written, for sim_node to pace itself on in lockstep: the sim time of the
@@ -193,6 +194,10 @@ class RecorderNode(WalkerNode):
         )
         is_clock = topic == "/clock"
         per_tick = topic in gaps.TICK_TOPICS
+        # The per-tick topics are the simulator's: they are recorded as they come (what was on
+        # the wire), but a stranger's stamps must not move the recording's sim time or make
+        # gaps (#22: a /clock 1000 s ahead from another node was a 199,999-tick gap record).
+        guard = ownership.MatchGuard(self, topic, "sim") if per_tick else None
 
         def on_bytes(data: bytes, topic=topic) -> None:
             try:
@@ -200,12 +205,22 @@ class RecorderNode(WalkerNode):
             except BagWriteError as exc:
                 self.stop_on_write_error(exc)
                 return
+            if guard is not None and not self.plausible_tick(guard, topic, data):
+                return
             if per_tick:
                 self.check_gap(topic, data)
             if is_clock:
                 self.on_clock(data)
 
-        self.subs[topic] = self.create_subscription(cls, topic, on_bytes, reader, raw=True)
+        take = on_bytes if self.profile is None else self.profile.timed("take", topic, on_bytes)
+        events = None
+        if guard is not None:
+            events = SubscriptionEventCallbacks(matched=lambda _i, g=guard: g.on_graph_change())
+        self.subs[topic] = self.create_subscription(
+            cls, topic, take, reader, raw=True, event_callbacks=events
+        )
+        if guard is not None:
+            guard.sub = self.subs[topic]
         self.get_logger().debug(f"recording {topic} [{type_name}]")
 
     @staticmethod
@@ -216,6 +231,29 @@ class RecorderNode(WalkerNode):
             int(q.depth),
             _HIST.get(q.history, "keep_last"),
         )
+
+    def plausible_tick(self, guard: ownership.MatchGuard, topic: str, data: bytes) -> bool:
+        """Whether a per-tick message may count for the recording's sim time and gaps: always
+        while only the simulator publishes the topic; while another node does too (or a writer
+        is not known yet), only a stamp after the last one and at most the simulator's writer
+        history (``qos.LOCKSTEP_DEPTH`` ticks) ahead of it - anything else is rejected, counted
+        and said (the message itself is in the bag: it was on the wire)."""
+        if guard.admit() is True:
+            return True
+        stamp = cdr.leading_stamp_ns(data)
+        last = self.gaps.last_ns.get(topic)
+        if stamp is None or last is None:
+            ok = stamp is not None and last is None and stamp < qos.LOCKSTEP_DEPTH * self.tick_ns
+        else:
+            ok = last < stamp <= last + qos.LOCKSTEP_DEPTH * self.tick_ns
+        if not ok:
+            who = ", ".join(sorted(guard.strangers)) or "a publisher not known yet"
+            self.reject(
+                topic,
+                f"a stamp of {stamp} ns does not follow the last one ({last} ns) while {who} "
+                f"also publishes on {topic}: not counted for the recording's time or gaps",
+            )
+        return ok
 
     def check_gap(self, topic: str, data: bytes) -> None:
         """Write a gap record into the bag at once when ticks of ``topic`` did not arrive."""

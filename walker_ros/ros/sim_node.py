@@ -27,6 +27,7 @@ from walker_msgs.msg import (
     HipTorque,
     MidStance,
     PushOff,
+    RunEnd,
     StepCommand,
     Terrain,
 )
@@ -55,6 +56,7 @@ from walker_ros.ros import convert, node_params, qos
 from walker_ros.ros.convert import TimeScale, joint_state_bytes, step_command_problem
 from walker_ros.ros.markers import MarkerBytes
 from walker_ros.ros.node_base import WalkerNode, run_node
+from walker_ros.ros.ownership import OWNERS
 from walker_ros.ros.params import (
     check_step_limits,
 )
@@ -73,11 +75,13 @@ class SimNode(WalkerNode):
 
     COMPILED = ("walker_ros.core.dynamics.kernel",)
     USE_SIM_TIME = None  # the simulator is the clock: its stamps are the sim time it publishes
+    CLOCK_FROM_MESSAGES = False
+    FOLLOWS_RUN_END = False  # it ends the run: walker_msgs/RunEnd
 
     PARAMS = node_params.SIM
 
-    def __init__(self) -> None:
-        super().__init__("sim")
+    def __init__(self, cli_args: list[str] | None = None) -> None:
+        super().__init__("sim", cli_args=cli_args)
         p = self.p
         check_step_limits(p)
         scn, path = scenario_param(p["scenario"])
@@ -141,6 +145,7 @@ class SimNode(WalkerNode):
         self.pub_terrain = self.publisher(Terrain, qos.TERRAIN, qos.EVENTS)
         self.pub_markers = self.publisher(MarkerArray, qos.MARKERS_TOPIC, qos.MARKERS)
         self.pub_outcome = self.publisher(DisturbanceOutcome, qos.DISTURBANCE_OUTCOME, qos.EVENTS)
+        self.pub_run_end = self.publisher(RunEnd, qos.RUN_END, qos.EVENTS)
         self.subscribe(
             HipTorque,
             qos.HIP_TORQUE,
@@ -194,13 +199,11 @@ class SimNode(WalkerNode):
     def try_start(self) -> None:
         # the controllers' outputs (each node creates its publishers after its start-up work, e.g.
         # the supervisor continuing the passive-gait branch it looks up)
-        needed = (
-            [qos.HIP_TORQUE, qos.STEP_COMMAND, qos.GAIT_REFERENCE, qos.SLOPE_ESTIMATE]
-            if self.proto.p.controlled
-            else []
-        )
-        if self.proto.p.controlled and self.proto.p.push_off_at_contact:
-            needed.append(qos.PUSH_OFF)
+        # (in a passive run too: the bag must hold every waited-for node's output for every step)
+        waited = set(self.required_nodes())
+        needed = [t for t, owner in OWNERS.items() if owner in waited and owner != "sim"]
+        if not (self.proto.p.controlled and self.proto.p.push_off_at_contact):
+            needed = [t for t in needed if t != qos.PUSH_OFF]
         ready = self.graph_ready(
             self.required_nodes(),
             [
@@ -326,6 +329,13 @@ class SimNode(WalkerNode):
             self.pub_outcome,
         ):
             pub.wait_for_all_acked(Duration(seconds=2.0))
+        # then the end itself (every node of the run ends on it, the recorder after what it
+        # still has queued), sent only once everything before it was acknowledged
+        end = RunEnd(steps=max(self.proto.last_mid_step, 0), ticks=runner.next_tick)
+        end.status, end.reason = out.code, out.why
+        end.header.stamp = self.get_clock().now().to_msg()
+        self.pub_run_end.publish(end)
+        self.pub_run_end.wait_for_all_acked(Duration(seconds=2.0))
         if self.p["exit_when_done"]:
             self.exit_code = out.code
 

@@ -33,8 +33,8 @@ class SlopeEstimatorNode(WalkerNode):
 
     PARAMS = node_params.SLOPE_ESTIMATOR
 
-    def __init__(self) -> None:
-        super().__init__("slope_estimator")
+    def __init__(self, cli_args: list[str] | None = None) -> None:
+        super().__init__("slope_estimator", cli_args=cli_args)
         p = self.p
         r = p["measurement_variance"] or measurement_variance_for(p["sensor_noise_std_rad"])
         self.estimator = SlopeEstimator(

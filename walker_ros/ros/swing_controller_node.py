@@ -40,8 +40,8 @@ class SwingControllerNode(WalkerNode):
 
     PARAMS = node_params.SWING_CONTROLLER
 
-    def __init__(self) -> None:
-        super().__init__("swing_controller")
+    def __init__(self, cli_args: list[str] | None = None) -> None:
+        super().__init__("swing_controller", cli_args=cli_args)
         p = self.p
         check_step_limits(p)
         self.ts = TimeScale.from_params(p)

@@ -39,8 +39,10 @@ class ViewNode(WalkerNode):
 
     PARAMS = PARAMS
 
-    def __init__(self) -> None:
-        super().__init__("view")
+    USE_SIM_TIME = True  # a viewer: rclpy's /clock time source (it is not in the loop)
+
+    def __init__(self, cli_args: list[str] | None = None) -> None:
+        super().__init__("view", cli_args=cli_args)
         import foxglove
 
         p = self.p

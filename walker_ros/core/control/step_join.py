@@ -60,6 +60,12 @@ class StepWindow:
         if why is not None:
             raise OutOfWindow(why)
 
+    def reset(self) -> None:
+        """Forget the current step, as after a restart: the next step seen becomes it (a node
+        whose owner's messages were refused for a while - a stranger on the topic - takes up the
+        run where it is now, not where it was)."""
+        self.current = None
+
     def advance(self, step: int) -> None:
         """``step`` (checked) was seen: it is the current step if it is the latest."""
         if self.current is None or step > self.current:

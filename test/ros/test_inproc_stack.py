@@ -1,0 +1,189 @@
+"""The node stack in this test's process (the in-process tier, #20): the nodes composed on one
+EventsExecutor with real DDS, against walker_sim, and the closed world as the graph-based owner
+checks keep it - a stranger node's messages on a stack topic are refused while it is there, it is
+reported, the run walks its fallbacks meanwhile and is back under control once it has gone."""
+
+from __future__ import annotations
+
+import pytest
+from conftest import ROOT
+from inproc_stack import InProcessStack
+from stack_helpers import (
+    assert_walked_its_own_run,
+    diagnostics_values,
+    read_topics,
+    rejected_by,
+    run_walker_sim,
+)
+
+PAPER = ROOT / "config" / "scenarios" / "paper_1_push.yaml"
+BIG = 2**31
+
+
+def test_the_stack_in_one_process_walks_exactly_what_walker_sim_walks(tmp_path):
+    stack = InProcessStack(tmp_path, PAPER, steps=12)
+    try:
+        codes = stack.run(timeout=600)
+    finally:
+        stack.close()
+    assert set(codes.values()) == {0}, codes
+    assert_walked_its_own_run(stack.bag, PAPER, 12, tmp_path)
+
+
+def _forge(cls_name: str, **fields):
+    import importlib
+
+    m = getattr(importlib.import_module("walker_msgs.msg"), cls_name)()
+    for k, v in fields.items():
+        setattr(m, k, v)
+    return m
+
+
+class _Stranger:
+    """A node of the test's beside the stack: from mid-stance ``start`` on it publishes
+    ``sends`` [(topic, message)] once, and at mid-stance ``leave`` it destroys its publishers."""
+
+    def __init__(self, stack: InProcessStack, sends, start: int, leave: int) -> None:
+        import rclpy
+        from walker_msgs.msg import MidStance
+
+        from walker_ros.ros import qos
+
+        self.node = rclpy.create_node("walker_test_stranger")
+        self.sends, self.start, self.leave = sends, start, leave
+        self.pubs: dict = {}
+        self.sent = 0
+        self.gone_at: int | None = None
+        self.node.create_subscription(
+            MidStance, f"/walker/{qos.MID_STANCE}", self.on_mid, qos.EVENTS_READER
+        )
+        stack.add_node(self.node)
+
+    def on_mid(self, m) -> None:
+        from walker_ros.ros import qos
+
+        if m.step >= self.start and not self.pubs and self.gone_at is None:
+            for topic, msg in self.sends:
+                if topic not in self.pubs:
+                    profile = qos.CONTROL if topic == qos.HIP_TORQUE else qos.EVENTS
+                    self.pubs[topic] = self.node.create_publisher(
+                        type(msg), f"/walker/{topic}", profile
+                    )
+        elif self.pubs and self.sent == 0:
+            for topic, msg in self.sends:
+                self.pubs[topic].publish(msg)
+                self.sent += 1
+        if m.step >= self.leave and self.pubs:
+            for pub in self.pubs.values():
+                self.node.destroy_publisher(pub)
+            self.pubs = {}
+            self.gone_at = m.step
+
+
+def _attacked_run(tmp_path, sends, start=2, leave=6, steps=16):
+    stack = InProcessStack(tmp_path, PAPER, steps=steps)
+    stranger = _Stranger(stack, sends, start, leave)
+    try:
+        codes = stack.run(timeout=600)
+    finally:
+        stack.close()
+        stranger.node.destroy_node()
+    assert set(codes.values()) == {0}, codes  # no fall, every node ended with the run
+    assert stranger.sent == len(sends) and stranger.gone_at is not None
+    return read_topics(stack.bag), stranger
+
+
+def _assert_refused_reported_and_recovered(msgs, tmp_path, steps, node, topic, forged):
+    mids = msgs["/walker/mid_stance"]
+    assert [m.step for m in mids if not forged(m)] == list(range(steps + 1))
+    assert rejected_by(msgs, node).get(topic, 0) >= 1
+    last = diagnostics_values(msgs["/diagnostics"], f"/walker/{node}")[-1]
+    assert int(last.get("strangers seen", 0)) >= 1, last
+    # control is back once the stranger has gone: the last steps have no fallback active
+    sim = diagnostics_values(msgs["/diagnostics"], "/walker/sim")
+    assert sim[-1]["fallback active for"] == "none", sim[-1]
+    # and the steps walked before the stranger came are walker_sim's
+    rows = run_walker_sim(tmp_path / "ref", PAPER, steps)
+    for m, row in list(zip(mids, rows, strict=False))[:2]:
+        assert abs(m.theta_dot_true - float(row["theta_dot_mid"])) <= 1e-9, m.step
+
+
+def test_a_strangers_foot_strike_is_refused_reported_and_the_run_recovers(tmp_path):
+    from walker_ros.ros import qos
+
+    forged = _forge("FootStrike", step=BIG - 1, phi_before=-0.2, stance_angle_to_gravity=0.1)
+    msgs, _ = _attacked_run(tmp_path, [(qos.FOOT_STRIKE, forged)])
+    assert all(e.step != BIG - 1 for e in msgs["/walker/slope_estimate"])
+    _assert_refused_reported_and_recovered(
+        msgs, tmp_path, 16, "slope_estimator", qos.FOOT_STRIKE, lambda m: False
+    )
+
+
+@pytest.mark.parametrize("phi", [-0.45])
+def test_a_strangers_step_commands_never_steer_the_swing_or_the_simulator(tmp_path, phi):
+    from walker_ros.ros import qos
+
+    sends = [
+        (qos.STEP_COMMAND, _forge("StepCommand", step=k, phi_strike=phi, theta_dot_mid=-0.06))
+        for k in range(3, 8)
+    ]
+    msgs, _ = _attacked_run(tmp_path, sends)
+    real = [c for c in msgs["/walker/step_command"] if c.phi_strike != phi]
+    assert {c.step for c in real} <= set(range(17))
+    # every strike happened at a real command's angle (or passively), never at the forged one
+    assert all(abs(s.phi_before - phi) > 1e-3 for s in msgs["/walker/foot_strike"])
+    _assert_refused_reported_and_recovered(
+        msgs, tmp_path, 16, "swing_controller", qos.STEP_COMMAND, lambda m: False
+    )
+    assert rejected_by(msgs, "sim").get(qos.STEP_COMMAND, 0) >= 1
+
+
+def test_far_ahead_mid_stances_from_a_stranger_stall_no_controller(tmp_path):
+    from walker_ros.ros import qos
+
+    sends = [
+        (qos.MID_STANCE, _forge("MidStance", step=10**6 + i, theta_dot=-0.06)) for i in range(40)
+    ]
+    msgs, _ = _attacked_run(tmp_path, sends)
+    for n in ("gait_supervisor", "dclf_controller", "swing_controller"):
+        assert rejected_by(msgs, n).get(qos.MID_STANCE, 0) >= 1, n
+    _assert_refused_reported_and_recovered(
+        msgs, tmp_path, 16, "dclf_controller", qos.MID_STANCE, lambda m: m.step >= 10**6
+    )
+
+
+def test_a_strangers_clock_far_ahead_makes_no_gap_and_moves_no_clock(tmp_path):
+    """#22: a /clock 1000 s ahead from a stranger was a 199,999-tick gap record and a run that
+    'LOST DATA' (status 9)."""
+    from rosgraph_msgs.msg import Clock
+
+    from walker_ros.ros import qos
+
+    ahead = Clock()
+    ahead.clock.sec = 1000
+    stack = InProcessStack(tmp_path, PAPER, steps=10)
+    import rclpy
+
+    node = rclpy.create_node("walker_test_clock_stranger")
+    pub = node.create_publisher(Clock, qos.CLOCK_TOPIC, qos.CLOCK)
+    sent = []
+
+    def on_js(_data) -> None:
+        if not sent and stack.nodes["sim"].proto.runner.next_tick > 200:
+            pub.publish(ahead)
+            sent.append(1)
+
+    from sensor_msgs.msg import JointState
+
+    node.create_subscription(JointState, "/walker/joint_states", on_js, qos.CONTROL, raw=True)
+    stack.add_node(node)
+    try:
+        codes = stack.run(timeout=600)
+    finally:
+        stack.close()
+        node.destroy_node()
+    assert sent and codes["recorder"] == 0, codes  # not 9: nothing was lost
+    msgs = read_topics(stack.bag)
+    assert rejected_by(msgs, "recorder").get("/clock", 0) >= 1
+    stamps = [d.header.stamp.sec for d in msgs["/diagnostics"]]
+    assert max(stamps) < 1000  # no node's clock jumped with the stranger's
