@@ -187,3 +187,71 @@ def test_a_strangers_clock_far_ahead_makes_no_gap_and_moves_no_clock(tmp_path):
     assert rejected_by(msgs, "recorder").get("/clock", 0) >= 1
     stamps = [d.header.stamp.sec for d in msgs["/diagnostics"]]
     assert max(stamps) < 1000  # no node's clock jumped with the stranger's
+
+
+def test_a_strangers_mid_stance_and_step_command_for_step_2_31_end_no_node(tmp_path):
+    """Before (#17): the swing controller died on struct.error packing step 2^31."""
+    from walker_ros.ros import qos
+
+    sends = [
+        (qos.MID_STANCE, _forge("MidStance", step=BIG, theta_dot=-0.06)),
+        (qos.STEP_COMMAND, _forge("StepCommand", step=BIG, phi_strike=-0.3, theta_dot_mid=-0.06)),
+    ]
+    msgs, _ = _attacked_run(tmp_path, sends)
+    got = rejected_by(msgs, "swing_controller")
+    assert got.get(qos.MID_STANCE, 0) >= 1 and got.get(qos.STEP_COMMAND, 0) >= 1
+    _assert_refused_reported_and_recovered(
+        msgs, tmp_path, 16, "swing_controller", qos.MID_STANCE, lambda m: m.step == BIG
+    )
+
+
+def test_a_strangers_hip_torques_never_reach_the_simulator(tmp_path):
+    """Full torques answered to every joint state by another node (before #17: accepted, and
+    the walker fell)."""
+    import rclpy
+    from walker_msgs.msg import HipTorque
+
+    from walker_ros import cdr
+    from walker_ros.ros import qos
+
+    stack = InProcessStack(tmp_path, PAPER, steps=12)
+    node = rclpy.create_node("walker_test_torque_stranger")
+    pub: list = []  # the stranger's publisher, from mid-stance 3 to mid-stance 6
+    sent = [0]
+
+    def forge(data) -> None:
+        stamp = cdr.leading_stamp_ns(data)
+        sim = stack.nodes["sim"]
+        step = sim.proto.last_mid_step
+        if step >= 6 and pub:
+            node.destroy_publisher(pub.pop())
+        if stamp is None or not 3 <= step < 6:
+            return
+        if not pub:
+            pub.append(node.create_publisher(HipTorque, f"/walker/{qos.HIP_TORQUE}", qos.CONTROL))
+        tick = sim.ts.tick_of_ns(stamp)
+        pub[0].publish(HipTorque(tick=tick, step=step, swing_active=True, effort=0.5))
+        sent[0] += 1
+
+    from sensor_msgs.msg import JointState
+
+    node.create_subscription(
+        JointState, f"/walker/{qos.JOINT_STATES}", forge, qos.CONTROL, raw=True
+    )
+    stack.add_node(node)
+    try:
+        codes = stack.run(timeout=600)
+    finally:
+        stack.close()
+        node.destroy_node()
+    assert set(codes.values()) == {0}, codes  # the walker did not fall
+    assert sent[0] > 50
+    msgs = read_topics(stack.bag)
+    assert rejected_by(msgs, "sim").get(qos.HIP_TORQUE, 0) >= 50
+    # no joint state ever carried the forged effort (0.5 x m g l N m) as the torque applied
+    si_effort = 0.5 * 0.01 * 9.81 * 1.0
+    assert all(
+        abs(js.effort[-1] - si_effort) > 1e-9
+        for js in msgs["/walker/joint_states"]
+        if len(js.effort)
+    )

@@ -94,7 +94,7 @@ def test_no_field_value_of_any_message_ends_the_node(name, tmp_path, launch, ros
     extra = ("wait_for_nodes:=['nobody']", "recorder_node:=''") if name == "sim" else ()
     # Without the owner checks (which would reject every message of this test's node before a
     # field is looked at): what is tried here is each handler's own checks.
-    proc = launch(name, node_cmd(name, overlay, *extra), env={"WALKER_ROS_EXECUTOR": "events"})
+    proc = launch(name, node_cmd(name, overlay, *extra), env={"WALKER_ROS_OWNER_CHECKS": "off"})
     node = ros_graph.node
     diags: list = []
     node.create_subscription(DiagnosticArray, "/diagnostics", diags.append, qos.DIAGNOSTICS)

@@ -1,5 +1,8 @@
 """A run is a closed world (#17 part 2): it walks in a ROS domain of its own, its bag directory is
-claimed atomically, a replay does not reach it, and no message from outside the run steers it."""
+claimed atomically, a replay does not reach it, and no message from outside the run steers it.
+
+These are the process tests of it (launchers, domains, another process's node); what each node
+does with a stranger's messages is tested in process (test_inproc_stack.py)."""
 
 from __future__ import annotations
 
@@ -71,101 +74,6 @@ def _forge(topic_cls: str, **fields):
     for k, v in fields.items():
         setattr(m, k, v)
     return m
-
-
-def _attack(tmp_path, ros_graph, sends):
-    """A 20-step paper_1_push stack in this session's domain; at step 2 the test sends
-    ``sends`` [(topic, message), ...] from its own node. Returns the launcher's output."""
-    from walker_msgs.msg import MidStance
-
-    from walker_ros.ros import qos
-
-    node = ros_graph.node
-    seen: list[int] = []
-    node.create_subscription(
-        MidStance, f"/walker/{qos.MID_STANCE}", lambda m: seen.append(m.step), qos.EVENTS
-    )
-    pubs = {}
-    for topic, msg in sends:
-        if topic not in pubs:
-            pubs[topic] = node.create_publisher(type(msg), f"/walker/{topic}", qos.EVENTS)
-
-    proc = _launch(tmp_path / "bag", PAPER, dict(os.environ), "--steps", str(PAPER_STEPS))
-    try:
-        ros_graph.spin_until(lambda: seen and max(seen) >= 2, 600, "the stack walking")
-        ros_graph.spin_until(  # every node that reads the topic is matched (the recorder too)
-            lambda: all(p.get_subscription_count() >= 2 for p in pubs.values()), 60, "matching"
-        )
-        for topic, msg in sends:
-            pubs[topic].publish(msg)
-        ros_graph.spin_until(lambda: proc.poll() is not None, 900, "the run to end")
-        out = _finish(proc)
-    finally:
-        if proc.poll() is None:
-            proc.terminate()
-            proc.wait(30)
-    assert proc.returncode == 0, out
-    return out
-
-
-def test_a_forged_foot_strike_with_step_2_31_is_rejected_and_the_estimator_walks_on(
-    tmp_path, ros_graph
-):
-    """Before: the estimator ignored every real strike, 17 steps timed out and walked passive."""
-    from walker_ros.ros import qos
-
-    forged = _forge("FootStrike", step=BIG, phi_before=-0.2, stance_angle_to_gravity=0.1)
-    _attack(tmp_path, ros_graph, [(qos.FOOT_STRIKE, forged)])
-    msgs = assert_walked_its_own_run(
-        tmp_path / "bag",
-        PAPER,
-        PAPER_STEPS,
-        tmp_path,
-        forged=lambda m: getattr(m, "step", 0) == BIG,
-    )
-    assert rejected_by(msgs, "slope_estimator").get(qos.FOOT_STRIKE, 0) >= 1
-    assert [m.step for m in msgs["/walker/slope_estimate"]] == list(range(-1, PAPER_STEPS))
-
-
-def test_forty_far_ahead_mid_stances_are_rejected_and_no_controller_stalls(tmp_path, ros_graph):
-    """Before: StepJoin kept the 32 highest steps, supervisor and DCLF stalled from step 4."""
-    from walker_ros.ros import qos
-
-    sends = [
-        (qos.MID_STANCE, _forge("MidStance", step=10**6 + i, theta_dot=-0.06)) for i in range(40)
-    ]
-    _attack(tmp_path, ros_graph, sends)
-    msgs = assert_walked_its_own_run(
-        tmp_path / "bag", PAPER, PAPER_STEPS, tmp_path,
-        forged=lambda m: getattr(m, "step", 0) >= 10**6,
-    )  # fmt: skip
-    for n in ("gait_supervisor", "dclf_controller", "swing_controller"):
-        # a burst of 40 into a depth-10 event queue: at least the 10 it holds reach the node
-        # (14-15 of 40 were counted when measured)
-        assert rejected_by(msgs, n).get(qos.MID_STANCE, 0) >= 10, n
-
-
-def test_a_mid_stance_and_step_command_for_step_2_31_do_not_end_the_swing_controller(
-    tmp_path, ros_graph
-):
-    """Before: the swing controller died on struct.error packing step 2^31 into a HipTorque."""
-    from walker_ros.ros import qos
-
-    sends = [
-        (qos.MID_STANCE, _forge("MidStance", step=BIG, theta_dot=-0.06)),
-        (qos.STEP_COMMAND, _forge("StepCommand", step=BIG, phi_strike=-0.3, theta_dot_mid=-0.06)),
-    ]
-    out = _attack(tmp_path, ros_graph, sends)
-    msgs = assert_walked_its_own_run(
-        tmp_path / "bag",
-        PAPER,
-        PAPER_STEPS,
-        tmp_path,
-        forged=lambda m: getattr(m, "step", 0) == BIG,
-    )
-    assert "exited early" not in out
-    got = rejected_by(msgs, "swing_controller")
-    assert got.get(qos.MID_STANCE, 0) >= 1 and got.get(qos.STEP_COMMAND, 0) >= 1
 
 
 def test_two_launcher_runs_at_once_walk_in_domains_of_their_own_and_each_bag_holds_one_run(
@@ -298,32 +206,14 @@ def test_walker_replay_of_another_bag_does_not_reach_a_running_stack(tmp_path):
     assert_walked_its_own_run(tmp_path / "new" / "bag", scn, 20, tmp_path)
 
 
-def test_step_commands_published_ahead_by_another_node_are_rejected_and_the_walk_is_the_real_one(
+def test_a_stranger_in_another_process_is_refused_while_it_publishes_and_the_run_recovers(
     tmp_path, ros_graph
 ):
-    """Before: the swing controller planned to the forged angle and the walker fell (flight);
-    the analysis showed the real command, not the executed one."""
-    from walker_ros.ros import qos
-
-    sends = [
-        (qos.STEP_COMMAND, _forge("StepCommand", step=k, phi_strike=-0.45, theta_dot_mid=-0.06))
-        for k in range(3, 7)
-    ]
-    _attack(tmp_path, ros_graph, sends)
-    msgs = assert_walked_its_own_run(
-        tmp_path / "bag",
-        PAPER,
-        PAPER_STEPS,
-        tmp_path,
-        forged=lambda m: getattr(m, "phi_strike", 0) == -0.45,
-    )
-    assert rejected_by(msgs, "swing_controller").get(qos.STEP_COMMAND, 0) >= 4
-    assert rejected_by(msgs, "sim").get(qos.STEP_COMMAND, 0) >= 4
-
-
-def test_foreign_hip_torque_answers_are_rejected_and_the_walker_does_not_fall(tmp_path, ros_graph):
-    """Before: foreign HipTorque answers were accepted and the walker fell."""
-    from walker_msgs.msg import HipTorque, MidStance
+    """A forged FootStrike (step 2^31) from the test's own node, a participant of another
+    process: its node name is discovered after its writer (held, then refused), the estimator
+    refuses foot strikes while it is there and says so, and once it has gone the run is under
+    control again and walks to its end."""
+    from walker_msgs.msg import FootStrike, MidStance
 
     from walker_ros.ros import qos
 
@@ -332,24 +222,18 @@ def test_foreign_hip_torque_answers_are_rejected_and_the_walker_does_not_fall(tm
     node.create_subscription(
         MidStance, f"/walker/{qos.MID_STANCE}", lambda m: seen.append(m.step), qos.EVENTS
     )
-    pub = node.create_publisher(HipTorque, f"/walker/{qos.HIP_TORQUE}", qos.CONTROL)
-    # answer every joint state at once with a full torque, before the swing controller can
-    from sensor_msgs.msg import JointState
-
-    sent = [0]
-
-    def forge(js: JointState) -> None:
-        if seen and max(seen) >= 2:
-            tick = round((js.header.stamp.sec * 1e9 + js.header.stamp.nanosec) / 5e6)  # 200 Hz
-            for t in (tick - 1, tick, tick + 1):
-                pub.publish(
-                    HipTorque(tick=max(t, 0), step=max(seen), swing_active=True, effort=0.5)
-                )
-                sent[0] += 1
-
-    node.create_subscription(JointState, f"/walker/{qos.JOINT_STATES}", forge, qos.CONTROL)
-    proc = _launch(tmp_path / "bag", PAPER, dict(os.environ), "--steps", str(PAPER_STEPS))
+    rate = tmp_path / "rate.yaml"  # 1 kHz: still walking when the stranger has come and gone
+    rate.write_text("/**:\n  ros__parameters:\n    control_rate_hz: 1000.0\n")
+    env = dict(os.environ, WALKER_STACK_EXTRA_PARAMS=str(rate))
+    proc = _launch(tmp_path / "bag", PAPER, env, "--steps", str(PAPER_STEPS))
     try:
+        ros_graph.spin_until(lambda: seen and max(seen) >= 2, 600, "the stack walking")
+        pub = node.create_publisher(FootStrike, f"/walker/{qos.FOOT_STRIKE}", qos.EVENTS)
+        ros_graph.spin_until(lambda: pub.get_subscription_count() >= 3, 60, "matching")
+        pub.publish(FootStrike(step=BIG - 1, phi_before=-0.2, stance_angle_to_gravity=0.1))
+        at = max(seen)
+        ros_graph.spin_until(lambda: max(seen) >= at + 2, 600, "two more steps")
+        node.destroy_publisher(pub)
         ros_graph.spin_until(lambda: proc.poll() is not None, 900, "the run to end")
         out = _finish(proc)
     finally:
@@ -357,12 +241,16 @@ def test_foreign_hip_torque_answers_are_rejected_and_the_walker_does_not_fall(tm
             proc.terminate()
             proc.wait(30)
     assert proc.returncode == 0, out
-    assert sent[0] > 100
-    msgs = assert_walked_its_own_run(
-        tmp_path / "bag",
-        PAPER,
-        PAPER_STEPS,
-        tmp_path,
-        forged=lambda m: m.__msgtype__ == "walker_msgs/msg/HipTorque" and m.effort == 0.5,
-    )
-    assert rejected_by(msgs, "sim").get(qos.HIP_TORQUE, 0) >= 100
+    msgs = read_topics(tmp_path / "bag")
+    assert [m.step for m in msgs["/walker/mid_stance"]] == list(range(PAPER_STEPS + 1))
+    assert all(e.step != BIG - 1 for e in msgs["/walker/slope_estimate"])
+    assert rejected_by(msgs, "slope_estimator").get(qos.FOOT_STRIKE, 0) >= 1
+    log = (tmp_path / "bag.logs" / "slope_estimator.log").read_text()
+    assert "walker_test_probe publishes on /walker/foot_strike" in log, log[-2000:]
+    sim = [
+        {kv.key: kv.value for kv in st.values}
+        for d in msgs["/diagnostics"]
+        for st in d.status
+        if st.name == "/walker/sim"
+    ]
+    assert sim[-1]["fallback active for"] == "none", sim[-1]
