@@ -128,6 +128,15 @@ def read_steps_csv(path: Path) -> list[StepRecord]:
 def _load_sim_dir(path: Path) -> RunData:
     import json
 
+    from walker_ros.core.sim.input_files import regular_file_problem
+
+    for name in ("steps.csv", "summary.json", "ticks.csv", "scenario.yaml"):
+        f = path / name
+        if name in ("ticks.csv", "scenario.yaml") and not f.exists():
+            continue  # optional
+        problem = regular_file_problem(f, "run file")  # a FIFO would block the read for ever
+        if problem is not None:
+            raise RunDataError(problem)
     rows = read_steps_csv(path / "steps.csv")
     summary = json.loads((path / "summary.json").read_text())
     ticks = None

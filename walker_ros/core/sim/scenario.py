@@ -23,7 +23,9 @@ scenario files name theirs.
 
 Files are read as UTF-8 text of at most ``MAX_FILE_BYTES`` with a YAML loader that constructs no
 objects (``yaml.SafeLoader``) and refuses anchors and aliases (a "billion laughs" alias bomb
-expands a kilobyte into gigabytes) and nesting deeper than ``MAX_DEPTH``. A malformed file raises
+expands a kilobyte into gigabytes), nesting deeper than ``MAX_DEPTH``, a key given twice in one
+mapping and an integer too long to convert; a FIFO or other non-regular file is refused before it
+is read (``input_files``). A malformed file raises
 ``ScenarioError`` naming the key and what was expected.
 
 Limits, and why:
@@ -48,6 +50,7 @@ import yaml
 
 from walker_ros.core.control.gait_supervisor import REFERENCE_MODES
 from walker_ros.core.dynamics.terrain import SlopeProfile
+from walker_ros.core.sim.input_files import InputFileError, read_regular_file
 
 CONTROL_MODES = ("dclf", "passive")
 PUSH_OFF_TIMINGS = ("contact", "mid_stance")
@@ -268,9 +271,51 @@ def parse_scenario(data: Any, name: str = "scenario") -> Scenario:
     )
 
 
-class _StrictLoader(yaml.SafeLoader):
-    """``yaml.SafeLoader`` that refuses anchors, aliases and deep nesting (so the parsed data is
-    never larger than the text)."""
+def _line(node: yaml.Node) -> int | str:
+    return node.start_mark.line + 1 if node.start_mark is not None else "?"
+
+
+class _CheckedLoader(yaml.SafeLoader):
+    """``yaml.SafeLoader`` (no object construction) that refuses a key given twice in one mapping
+    (PyYAML keeps the last silently: ``steps: 5`` then ``steps: 20`` walked 20 steps) and an
+    integer too long for Python to convert (more than 4,300 digits: a ``ValueError`` deep in the
+    loader otherwise), each with a ``ScenarioError`` naming the line."""
+
+    def construct_mapping(self, node, deep=False):
+        if isinstance(node, yaml.MappingNode):
+            first: dict[Any, yaml.Node] = {}
+            for key_node, _ in node.value:
+                if key_node.tag == "tag:yaml.org,2002:merge":
+                    continue
+                key = self.construct_object(key_node, deep=True)
+                try:
+                    earlier = first.setdefault(key, key_node)
+                except TypeError:
+                    continue  # an unhashable key: the base class says so
+                if earlier is not key_node:
+                    raise ScenarioError(
+                        f"key {_short(key)} at line {_line(key_node)} is given twice (first at "
+                        f"line {_line(earlier)}); give each key once"
+                    )
+        return super().construct_mapping(node, deep=deep)
+
+    def construct_yaml_int(self, node):
+        try:
+            return super().construct_yaml_int(node)
+        except ValueError:
+            digits = sum(c.isdigit() for c in str(node.value))
+            raise ScenarioError(
+                f"line {_line(node)}: an integer of {digits} digits is too long to read"
+            ) from None
+
+
+_CheckedLoader.add_constructor("tag:yaml.org,2002:int", _CheckedLoader.construct_yaml_int)
+
+
+class _StrictLoader(_CheckedLoader):
+    """``_CheckedLoader`` that also refuses anchors, aliases and deep nesting (so the parsed data
+    is never larger than the text): the loader of every YAML text a user gives (scenario files,
+    parameter values)."""
 
     def __init__(self, stream) -> None:
         super().__init__(stream)
@@ -301,9 +346,10 @@ class _StrictLoader(yaml.SafeLoader):
 def bounded_yaml(text: str, max_nodes: int = 100_000) -> Any:
     """YAML text parsed without object construction (``yaml.SafeLoader``), allowing anchors and
     aliases but refusing a document that would expand to more than ``max_nodes`` nodes (an alias
-    bomb) or that nests deeper than Python can follow; raises ``ScenarioError``. For YAML written
-    by other tools that may use aliases (rosbag2's ``metadata.yaml``, QoS in a bag's channels)."""
-    loader = yaml.SafeLoader(text)
+    bomb), that nests deeper than Python can follow, gives a key twice or holds an integer too
+    long to convert; raises ``ScenarioError``. For YAML written by other tools that may use
+    aliases (rosbag2's ``metadata.yaml``, QoS in a bag's channels)."""
+    loader = _CheckedLoader(text)
     try:
         node = loader.get_single_node()
         if node is None:
@@ -313,7 +359,7 @@ def bounded_yaml(text: str, max_nodes: int = 100_000) -> Any:
             raise ScenarioError(f"the YAML expands to more than {max_nodes} nodes (aliases)")
         return loader.construct_document(node)
     except yaml.YAMLError as exc:
-        raise ScenarioError(f"not valid YAML: {exc}") from None
+        raise ScenarioError(f"not valid YAML: {_one_line(exc)}") from None
     except RecursionError:
         raise ScenarioError("the YAML is nested too deeply") from None
     finally:
@@ -353,12 +399,26 @@ def scenario_data(raw: bytes, source: str) -> Any:
         raise ScenarioError(
             f"{source} is not UTF-8 text (byte 0x{raw[exc.start]:02x} at offset {exc.start})"
         ) from None
+    return user_yaml(text, source)
+
+
+def user_yaml(text: str, source: str) -> Any:
+    """YAML text a user gave (a scenario, a parameter value) parsed with ``_StrictLoader``: no
+    objects, anchors, aliases, deep nesting, repeated keys or unreadable integers; a
+    ``ScenarioError`` naming ``source`` otherwise."""
     try:
         return yaml.load(text, Loader=_StrictLoader)
     except ScenarioError as exc:
         raise ScenarioError(f"{source}: {exc}") from None
     except yaml.YAMLError as exc:
-        raise ScenarioError(f"{source} is not valid YAML: {exc}") from None
+        raise ScenarioError(f"{source} is not valid YAML: {_one_line(exc)}") from None
+    except RecursionError:
+        raise ScenarioError(f"{source}: the YAML is nested too deeply") from None
+
+
+def _one_line(exc: Exception) -> str:
+    """A YAML error on one line (PyYAML's span several, with the marks)."""
+    return " ".join(str(exc).split())
 
 
 def parse_scenario_bytes(raw: bytes, source: str, name: str = "scenario") -> Scenario:
@@ -367,19 +427,12 @@ def parse_scenario_bytes(raw: bytes, source: str, name: str = "scenario") -> Sce
 
 
 def read_scenario_bytes(path: str | Path) -> bytes:
-    """A scenario file's bytes, refusing a file larger than ``MAX_FILE_BYTES`` before reading."""
-    p = Path(path)
+    """A scenario file's bytes: a regular file (a FIFO would block for ever) of at most
+    ``MAX_FILE_BYTES``, both checked before it is read (``input_files.read_regular_file``)."""
     try:
-        with p.open("rb") as f:
-            raw = f.read(MAX_FILE_BYTES + 1)
-    except OSError as exc:
-        raise ScenarioError(f"cannot read scenario file {p}: {exc.strerror}") from exc
-    if len(raw) > MAX_FILE_BYTES:
-        size = p.stat().st_size
-        raise ScenarioError(
-            f"scenario file {p}: {size} bytes is more than a scenario may hold ({MAX_FILE_BYTES})"
-        )
-    return raw
+        return read_regular_file(path, MAX_FILE_BYTES, "scenario file")
+    except InputFileError as exc:
+        raise ScenarioError(str(exc)) from None
 
 
 def load_scenario(path: str | Path) -> Scenario:
