@@ -16,7 +16,7 @@ import time
 from pathlib import Path
 
 from walker_ros import exit_codes
-from walker_ros.cli.common import crash, out_dir_problem, write_error
+from walker_ros.cli.common import ArgumentParser, crash, out_dir_problem, write_error
 
 
 def _progress(quiet: bool):
@@ -30,7 +30,7 @@ def _progress(quiet: bool):
 
 
 def main(argv: list[str] | None = None) -> int:
-    p = argparse.ArgumentParser(
+    p = ArgumentParser(
         prog="walker_analyze",
         description=__doc__,
         formatter_class=argparse.RawDescriptionHelpFormatter,

@@ -5,10 +5,12 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 
 import numpy as np
 
+from walker_ros.cli.common import ArgumentParser, float_in
 from walker_ros.core.gait.nominal_gait import nominal_gait
 from walker_ros.core.gait.poincare import (
     DOUBLED,
@@ -20,6 +22,10 @@ from walker_ros.core.gait.poincare import (
     passive_gait,
     periodic_gait,
 )
+
+#: rad: any slope short of vertical (the solvers say where a gait stops existing)
+MAX_TABLE_ROWS = 100_000
+SLOPE = float_in(-math.pi / 2, math.pi / 2, lo_open=True, hi_open=True)
 
 
 def _emit(as_json: bool, data: dict, title: str, table: dict) -> None:
@@ -116,7 +122,15 @@ def _periodic(args: argparse.Namespace) -> int:
 
 
 def _nominal(args: argparse.Namespace) -> int:
-    n = nominal_gait(args.slope)
+    try:
+        n = nominal_gait(args.slope)
+    except ValueError as exc:  # no root in the solver's bracket: no such gait on this slope
+        print(
+            f"walker_gait: no nominal gait at slope {args.slope:g} ({exc}); it is solved for "
+            "|slope| below about 0.2569 rad",
+            file=sys.stderr,
+        )
+        return 2
     data = {
         "slope": n.slope_rad,
         "theta_dot_ideal": n.theta_dot_ideal,
@@ -131,6 +145,14 @@ def _nominal(args: argparse.Namespace) -> int:
 
 
 def _table(args: argparse.Namespace) -> int:
+    count = (args.stop - args.start) / args.step + 1
+    if not 1 <= count <= MAX_TABLE_ROWS:
+        print(
+            f"walker_gait table: --start {args.start:g} --stop {args.stop:g} --step {args.step:g} "
+            f"gives {max(count, 0):.0f} slopes; give 1 to {MAX_TABLE_ROWS} (stop >= start)",
+            file=sys.stderr,
+        )
+        return 2
     slopes = [float(s) for s in np.arange(args.start, args.stop + 1e-12, args.step)]
     rows = gait_table(slopes, args.gait, stop_when_unstable=not args.all)
     print("slope,gait,theta,theta_dot,step_time,theta_dot_mid,max_abs_eigenvalue,stable")
@@ -173,13 +195,13 @@ def _bifurcation(args: argparse.Namespace) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="walker_gait", description=__doc__)
+    p = ArgumentParser(prog="walker_gait", description=__doc__)
     sub = p.add_subparsers(dest="command", required=True)
     fp = sub.add_parser(
         "fixed-point",
         help="the passive gait of one continued branch at a slope, with its stability",
     )
-    fp.add_argument("--slope", type=float, required=True, help="slope in rad (> 0 downhill)")
+    fp.add_argument("--slope", type=SLOPE, required=True, help="slope in rad (> 0 downhill)")
     fp.add_argument(
         "--gait",
         choices=GAITS,
@@ -189,13 +211,13 @@ def build_parser() -> argparse.ArgumentParser:
     fp.add_argument("--json", action="store_true")
     fp.set_defaults(func=_fixed_point)
     nm = sub.add_parser("nominal", help="human-like nominal gait with push-off (sec. 3.4)")
-    nm.add_argument("--slope", type=float, required=True)
+    nm.add_argument("--slope", type=SLOPE, required=True)
     nm.add_argument("--json", action="store_true")
     nm.set_defaults(func=_nominal)
     tb = sub.add_parser("table", help="period-one gaits of a branch over slope, as CSV")
-    tb.add_argument("--start", type=float, default=0.001)
-    tb.add_argument("--stop", type=float, default=0.03)
-    tb.add_argument("--step", type=float, default=0.001)
+    tb.add_argument("--start", type=SLOPE, default=0.001)
+    tb.add_argument("--stop", type=SLOPE, default=0.03)
+    tb.add_argument("--step", type=float_in(1e-6, 1.0), default=0.001)
     tb.add_argument("--gait", choices=PERIOD_ONE, default="long")
     tb.add_argument(
         "--all", action="store_true", help="go on past the loss of stability of the long gait"

@@ -17,10 +17,11 @@ import sys
 import yaml
 
 from walker_ros.cli import run_domain
+from walker_ros.cli.common import ArgumentParser, float_in
 
 
 def main(argv: list[str] | None = None) -> int:
-    p = argparse.ArgumentParser(
+    p = ArgumentParser(
         prog="walker_param",
         description=__doc__,
         formatter_class=argparse.RawDescriptionHelpFormatter,
@@ -29,7 +30,12 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("node", help="fully qualified node name, e.g. /walker/dclf_controller")
     p.add_argument("name", nargs="?")
     p.add_argument("value", nargs="?")
-    p.add_argument("--timeout", type=float, default=10.0, help="seconds to wait for the node")
+    p.add_argument(
+        "--timeout",
+        type=float_in(0.0, 1e6, lo_open=True),
+        default=10.0,
+        help="seconds to wait for the node",
+    )
     run_domain.add_arguments(p)
     args, ros_args = p.parse_known_args(argv)
     run_domain.apply(p, args)
@@ -41,6 +47,18 @@ def main(argv: list[str] | None = None) -> int:
     import rclpy
     from rcl_interfaces.srv import GetParameters, ListParameters, SetParameters
     from rclpy.parameter import Parameter, parameter_value_to_python
+
+    from walker_ros.core.sim.scenario import ScenarioError, user_yaml
+
+    prm = None
+    if args.verb == "set":  # the value checked before anything is started
+        try:
+            value = user_yaml(args.value, f"VALUE {args.value[:40]!r}")
+            prm = Parameter(args.name, value=value).to_parameter_msg()
+        except ScenarioError as exc:
+            p.error(str(exc))
+        except (TypeError, ValueError) as exc:
+            p.error(f"VALUE {args.value[:40]!r} is not a parameter value: {exc}")
 
     rclpy.init(args=[sys.argv[0], *ros_args])
     from walker_ros.ros.node_base import SimTimeNode
@@ -77,8 +95,6 @@ def main(argv: list[str] | None = None) -> int:
             res = call(GetParameters, "get_parameters", GetParameters.Request(names=[args.name]))
             print(parameter_value_to_python(res.values[0]))
             return 0
-        value = yaml.safe_load(args.value)
-        prm = Parameter(args.name, value=value).to_parameter_msg()
         res = call(SetParameters, "set_parameters", SetParameters.Request(parameters=[prm]))
         r = res.results[0]
         if not r.successful:

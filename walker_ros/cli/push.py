@@ -16,22 +16,28 @@ or --domain N (the launcher prints it).
 
 from __future__ import annotations
 
-import argparse
-import math
 import os
 import random
 import sys
 import time
 
 from walker_ros.cli import run_domain
+from walker_ros.cli.common import INT32_MAX, ArgumentParser, float_in, int_in
 
 EXIT_REFUSED = 3
 
 
 def main(argv: list[str] | None = None) -> int:
-    p = argparse.ArgumentParser(prog="walker_push", description=__doc__)
-    p.add_argument("--impulse", type=float, required=True, help="push > 0, pull < 0 (M sqrt(g l))")
-    p.add_argument("--at-step", type=int, help="apply at the mid-stance of this step")
+    p = ArgumentParser(prog="walker_push", description=__doc__)
+    p.add_argument(
+        "--impulse",
+        type=float_in(-1e6, 1e6),
+        required=True,
+        help="push > 0, pull < 0 (M sqrt(g l)); the simulator refuses one beyond its max_impulse",
+    )
+    p.add_argument(
+        "--at-step", type=int_in(0, INT32_MAX), help="apply at the mid-stance of this step"
+    )
     p.add_argument("--topic", default="/walker/disturbance", help="disturbance topic")
     p.add_argument(
         "--outcome-topic", default="/walker/disturbance_outcome", help="the simulator's answers"
@@ -42,14 +48,15 @@ def main(argv: list[str] | None = None) -> int:
         default="recorder",
         help="if a node of this name runs, wait until it subscribes too, so the push is recorded",
     )
-    p.add_argument("--timeout", type=float, default=30.0, help="seconds to wait for the simulator")
+    p.add_argument(
+        "--timeout",
+        type=float_in(0.0, 1e6, lo_open=True),
+        default=30.0,
+        help="seconds to wait for the simulator",
+    )
     run_domain.add_arguments(p)
     args, ros_args = p.parse_known_args(argv)
     run_domain.apply(p, args)
-    if not math.isfinite(args.impulse):
-        p.error("--impulse must be a finite number")
-    if args.at_step is not None and args.at_step < 0:
-        p.error("--at-step must be >= 0")
 
     import rclpy
     from rclpy.duration import Duration

@@ -27,6 +27,7 @@ from pathlib import Path
 from walker_ros.bag.reader import ScanResult, scan
 from walker_ros.cdr import clock_ns
 from walker_ros.cli import run_domain
+from walker_ros.cli.common import MAX_SECONDS, ArgumentParser, float_in
 
 
 def _qos(channel_metadata: dict[str, str]):
@@ -69,21 +70,28 @@ def load(
 
 
 def main(argv: list[str] | None = None) -> int:
-    p = argparse.ArgumentParser(
+    p = ArgumentParser(
         prog="walker_replay",
         description=__doc__,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("bag")
-    p.add_argument("--rate", type=float, default=1.0, help="playback speed factor")
+    p.add_argument(
+        "--rate", type=float_in(0.0, 1e6, lo_open=True), default=1.0, help="playback speed factor"
+    )
     p.add_argument("--loop", action="store_true")
     p.add_argument("--topics", nargs="+", help="only these topics")
-    p.add_argument("--start", type=float, default=0.0, help="seconds from the bag's start")
-    p.add_argument("--duration", type=float, help="seconds to play")
+    p.add_argument(
+        "--start",
+        type=float_in(0.0, MAX_SECONDS),
+        default=0.0,
+        help="seconds from the bag's start",
+    )
+    p.add_argument("--duration", type=float_in(0.0, MAX_SECONDS), help="seconds to play")
     p.add_argument("--timing", choices=("log", "sim"), default="log")
     p.add_argument(
         "--wait-subscribers",
-        type=float,
+        type=float_in(0.0, 1e6),
         default=0.0,
         help="wait up to this many seconds for a subscriber on every topic",
     )
@@ -91,8 +99,6 @@ def main(argv: list[str] | None = None) -> int:
     run_domain.add_arguments(p)
     args, ros_args = p.parse_known_args(argv)
     domain = run_domain.apply(p, args)
-    if not args.rate > 0:
-        p.error("--rate must be > 0")
     try:
         msgs, res = load(Path(args.bag), set(args.topics) if args.topics else None)
     except (OSError, ValueError) as exc:

@@ -18,6 +18,8 @@ import sys
 import tempfile
 from pathlib import Path
 
+from walker_ros.cli.common import int_in
+
 #: the file in a run's logs directory that names its domain
 DOMAIN_FILE = "ros_domain_id"
 #: domains a run may claim: 1-100 (valid for Fast DDS's ports), less scripts/env.sh's default (42)
@@ -74,12 +76,14 @@ def logs_dir(run: Path) -> Path:
 
 def domain_of_run(run: Path) -> int:
     """The domain a launcher run walks in (its logs directory's ``ros_domain_id``)."""
+    from walker_ros.core.sim.input_files import InputFileError, read_regular_file
+
     f = logs_dir(Path(str(run).rstrip("/") or "/")) / DOMAIN_FILE
     try:
-        text = f.read_text().strip()
-    except OSError as exc:
+        text = read_regular_file(f, 64, "domain file").decode("utf-8", "replace").strip()
+    except InputFileError as exc:
         raise ValueError(
-            f"{run} is not a launcher run (no {f}: {exc.strerror or exc}); give the --bag "
+            f"{run} is not a launcher run ({exc}); give the --bag "
             "directory of a run started by scripts/walker_stack.sh, or --domain N"
         ) from None
     if not text.isdigit() or not 0 <= int(text) <= MAX_DOMAIN:
@@ -95,7 +99,12 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         metavar="BAG",
         help="join the launcher run that records BAG (its domain, from BAG.logs/ros_domain_id)",
     )
-    g.add_argument("--domain", type=int, metavar="N", help=f"ROS_DOMAIN_ID to use (0-{MAX_DOMAIN})")
+    g.add_argument(
+        "--domain",
+        type=int_in(0, MAX_DOMAIN),
+        metavar="N",
+        help=f"ROS_DOMAIN_ID to use (0-{MAX_DOMAIN})",
+    )
 
 
 def apply(p: argparse.ArgumentParser, args: argparse.Namespace) -> int | None:

@@ -10,17 +10,30 @@ import sys
 from pathlib import Path
 
 from walker_ros import exit_codes
-from walker_ros.cli.common import crash, out_dir_problem, write_error
+from walker_ros.cli.common import (
+    ArgumentParser,
+    crash,
+    float_in,
+    int_in,
+    out_dir_problem,
+    write_error,
+)
+from walker_ros.core.sim.scenario import MAX_STEPS
 
 
 def main(argv: list[str] | None = None) -> int:
-    p = argparse.ArgumentParser(
+    p = ArgumentParser(
         prog="walker_sim", description=__doc__, formatter_class=argparse.RawTextHelpFormatter
     )
     p.add_argument("--scenario", required=True, help="scenario YAML file (config/scenarios/)")
     p.add_argument("--out", required=True, help="output directory")
-    p.add_argument("--lambda", dest="lambda_", type=float, help="override the DCLF rate lambda")
-    p.add_argument("--steps", type=int, help="override the number of steps")
+    p.add_argument(
+        "--lambda",
+        dest="lambda_",
+        type=float_in(0.0, 1.0, lo_open=True, hi_open=True),
+        help="override the DCLF rate lambda",
+    )
+    p.add_argument("--steps", type=int_in(1, MAX_STEPS), help="override the number of steps")
     p.add_argument("--passive", action="store_true", help="no control: the passive walker")
     p.add_argument("--quiet", action="store_true", help="no progress output")
     args = p.parse_args(argv)

@@ -27,7 +27,8 @@ from pathlib import Path
 
 import yaml
 
-from walker_ros.core.sim.scenario import ScenarioError, load_scenario
+from walker_ros.cli.common import ArgumentParser, float_in, int_in, write_error
+from walker_ros.core.sim.scenario import MAX_STEPS, ScenarioError, load_scenario
 
 
 @dataclass(frozen=True)
@@ -95,7 +96,7 @@ def dump_params(data: dict) -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    p = argparse.ArgumentParser(
+    p = ArgumentParser(
         prog="walker_stack_params",
         description=__doc__,
         formatter_class=argparse.RawDescriptionHelpFormatter,
@@ -109,10 +110,13 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--scenario")
     p.add_argument("--bag")
     p.add_argument("--out", help="overlay YAML to write")
-    p.add_argument("--steps", type=int)
+    p.add_argument("--steps", type=int_in(1, MAX_STEPS))
     p.add_argument("--mode", choices=("lockstep", "realtime"))
     p.add_argument(
-        "--lambda", dest="lambda_", type=float, help="the DCLF rate (default: the scenario's)"
+        "--lambda",
+        dest="lambda_",
+        type=float_in(0.0, 1.0, lo_open=True, hi_open=True),
+        help="the DCLF rate (default: the scenario's)",
     )
     args = p.parse_args(argv)
     if args.nodes:
@@ -126,7 +130,10 @@ def main(argv: list[str] | None = None) -> int:
     except (ScenarioError, OSError) as exc:
         print(f"walker_stack_params: {exc}", file=sys.stderr)
         return 2
-    Path(args.out).write_text(dump_params(data))
+    try:
+        Path(args.out).write_text(dump_params(data))
+    except OSError as exc:
+        return write_error("walker_stack_params", args.out, exc)
     print(control)
     return 0
 

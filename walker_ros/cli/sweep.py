@@ -33,6 +33,12 @@ from walker_ros.analysis.sweep import (
     run_chunks,
 )
 from walker_ros.analysis.sweep_plots import plot_basin, plot_converge
+from walker_ros.cli.common import ArgumentParser, float_in, grid_in, int_in
+from walker_ros.core.sim.scenario import MAX_SLOPE_RAD, MAX_STEPS
+
+SLOPE = float_in(-MAX_SLOPE_RAD, MAX_SLOPE_RAD)
+LAMBDA = float_in(0.0, 1.0, lo_open=True, hi_open=True)
+STEPS = int_in(1, MAX_STEPS)
 
 
 def converge_table(args, say) -> list[tuple]:
@@ -102,43 +108,81 @@ def write_csv(path: Path, header: list[str], rows: list[tuple]) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    p = argparse.ArgumentParser(
+    p = ArgumentParser(
         prog="walker_sweep",
         description=__doc__,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("--out", required=True)
-    p.add_argument("--slope", type=float, default=0.009, help="slope of the convergence map")
+    p.add_argument("--slope", type=SLOPE, default=0.009, help="slope of the convergence map")
     p.add_argument(
         "--lambdas",
+        type=grid_in(0.0, 1.0, lo_open=True, hi_open=True),
         default="0.1:0.9:17",
         help="a:b:n or list (write --impulses=-0.06:0.12:37 for a negative start)",
     )
     p.add_argument(
         "--impulses",
+        type=grid_in(-1.0, 1.0),
         default="-0.06:0.12:37",
         help="a:b:n or list (write --impulses=-0.06:0.12:37 for a negative start)",
     )
-    p.add_argument("--steps", type=int, default=60)
-    p.add_argument("--tol", type=float, default=0.005, help="|theta' - ref| counted as converged")
-    p.add_argument("--basin-slopes", default="0.004,0.009,0.013", help="slopes of the basin map")
-    p.add_argument("--basin-impulses", default="-0.1:0.5:121")
-    p.add_argument("--basin-steps", type=int, default=15)
-    p.add_argument("--basin-lambda", type=float, default=0.5)
+    p.add_argument("--steps", type=STEPS, default=60)
+    p.add_argument(
+        "--tol",
+        type=float_in(0.0, 1.0, lo_open=True),
+        default=0.005,
+        help="|theta' - ref| counted as converged",
+    )
+    p.add_argument(
+        "--basin-slopes",
+        type=grid_in(-MAX_SLOPE_RAD, MAX_SLOPE_RAD),
+        default="0.004,0.009,0.013",
+        help="slopes of the basin map",
+    )
+    p.add_argument("--basin-impulses", type=grid_in(-1.0, 1.0), default="-0.1:0.5:121")
+    p.add_argument("--basin-steps", type=STEPS, default=15)
+    p.add_argument("--basin-lambda", type=LAMBDA, default=0.5)
     p.add_argument("--no-basin", action="store_true", help="only the convergence map")
     p.add_argument(
         "--sweeps",
         default="converge,basin",
         help="which: converge, basin, survival, terrain (comma-separated)",
     )
-    p.add_argument("--survival-slopes", default="-0.03:0.04:15", help="slopes before and after")
-    p.add_argument("--survival-lambdas", default="0.2,0.5,0.7")
-    p.add_argument("--survival-steps", default="1,3,12", help="steps at which the slope changes")
-    p.add_argument("--survival-after", type=int, default=8, help="steps walked past the change")
-    p.add_argument("--terrain-seeds", type=int, default=20, help="random terrains per noise level")
-    p.add_argument("--terrain-steps", type=int, default=10000, help="steps of each (the cap)")
-    p.add_argument("--terrain-noise", default="0,0.0001", help="sensor noise std levels (rad)")
-    p.add_argument("--workers", type=int, help="local processes (default: every core)")
+    p.add_argument(
+        "--survival-slopes",
+        type=grid_in(-MAX_SLOPE_RAD, MAX_SLOPE_RAD),
+        default="-0.03:0.04:15",
+        help="slopes before and after",
+    )
+    p.add_argument(
+        "--survival-lambdas",
+        type=grid_in(0.0, 1.0, lo_open=True, hi_open=True),
+        default="0.2,0.5,0.7",
+    )
+    p.add_argument(
+        "--survival-steps",
+        type=grid_in(0, MAX_STEPS, integer=True),
+        default="1,3,12",
+        help="steps at which the slope changes",
+    )
+    p.add_argument("--survival-after", type=STEPS, default=8, help="steps walked past the change")
+    p.add_argument(
+        "--terrain-seeds",
+        type=int_in(1, 100_000),
+        default=20,
+        help="random terrains per noise level",
+    )
+    p.add_argument(
+        "--terrain-steps", type=int_in(1, 1_000_000), default=10000, help="steps of each (the cap)"
+    )
+    p.add_argument(
+        "--terrain-noise",
+        type=grid_in(0.0, 1.0),
+        default="0,0.0001",
+        help="sensor noise std levels (rad)",
+    )
+    p.add_argument("--workers", type=int_in(1, 1024), help="local processes (default: every core)")
     p.add_argument("--scheduler", help="Dask scheduler address, e.g. tcp://127.0.0.1:8786")
     p.add_argument("--quiet", action="store_true")
     args = p.parse_args(argv)
