@@ -106,20 +106,35 @@ MAX_METADATA_BYTES = 16 * 1024 * 1024
 
 def read_metadata(bag_dir: Path) -> dict | None:
     """The ``rosbag2_bagfile_information`` of ``bag_dir/metadata.yaml``; None if there is none;
-    ``ValueError`` if it is unreadable (too large, not YAML, anchors/aliases, wrong shape)."""
+    ``ValueError`` (one line) if it is unusable: not a regular file (a FIFO is not waited on),
+    too large, not UTF-8 YAML (NUL bytes, binary), aliases beyond the bound, a key given twice,
+    or the wrong shape (no mapping of a list of topics, ``custom_data`` not a mapping)."""
+    from walker_ros.core.sim.input_files import read_regular_file
     from walker_ros.core.sim.scenario import bounded_yaml
 
     path = Path(bag_dir) / "metadata.yaml"
-    if not path.is_file():
+    if not path.exists() and not path.is_symlink():
         return None
-    if path.stat().st_size > MAX_METADATA_BYTES:
-        raise ValueError(f"{path} is larger than {MAX_METADATA_BYTES} bytes")
+    raw = read_regular_file(
+        path, MAX_METADATA_BYTES, "metadata file"
+    )  # InputFileError: a ValueError
     try:
-        data = bounded_yaml(path.read_text(encoding="utf-8", errors="replace"))
+        data = bounded_yaml(raw.decode("utf-8"))
+        if not isinstance(data, dict) or "rosbag2_bagfile_information" not in data:
+            raise TypeError("no rosbag2_bagfile_information mapping")
         info = data["rosbag2_bagfile_information"]
-        if not isinstance(info, dict) or not isinstance(info["topics_with_message_count"], list):
-            raise TypeError("no list of topics")
-    except (ValueError, KeyError, TypeError) as exc:
+        if not isinstance(info, dict) or not isinstance(
+            info.get("topics_with_message_count"), list
+        ):
+            raise TypeError("no list of topics (topics_with_message_count)")
+        if not isinstance(info.get("custom_data") or {}, dict):
+            raise TypeError("custom_data is not a mapping")
+    except UnicodeDecodeError as exc:
+        raise ValueError(
+            f"{path} is not a rosbag2 metadata file: not UTF-8 text (byte 0x"
+            f"{raw[exc.start]:02x} at offset {exc.start})"
+        ) from None
+    except (ValueError, TypeError) as exc:
         raise ValueError(f"{path} is not a rosbag2 metadata file: {exc}") from None
     return info
 

@@ -19,6 +19,7 @@ from pathlib import Path
 from mcap.records import Attachment, Channel, Message, Metadata, Schema
 
 from walker_ros.bag.records import Damage, Scanner, Span
+from walker_ros.core.sim.input_files import regular_file_problem
 
 
 class NotABag(ValueError):
@@ -87,13 +88,18 @@ class ScanResult:
 
 
 def mcap_file(path: Path) -> Path:
-    """The MCAP file of a bag directory (or the file itself)."""
+    """The MCAP file of a bag directory (or the file itself); only a regular file."""
     path = Path(path)
     if path.is_file():
         return path
     if not path.exists():
         raise FileNotFoundError(f"{path}: no such file or directory")
-    files = sorted(p for p in path.glob("*.mcap") if p.is_file())
+    if not path.is_dir():  # a FIFO, a device: never opened (a FIFO would block for ever)
+        raise ValueError(regular_file_problem(path, "bag file"))
+    named = sorted(path.glob("*.mcap"))
+    files = [p for p in named if p.is_file()]
+    if not files and named:
+        raise ValueError(regular_file_problem(named[0], "bag file"))
     if not files:
         raise FileNotFoundError(f"no .mcap file in {path}")
     if len(files) > 1:

@@ -11,7 +11,8 @@ scanner, and the ``mcap`` package's reader with CRC validation) and found to hol
 was kept. The original file and directory are only read.
 
 Refused: a bag whose recorder still holds its lock (``lock.py``: the file is still growing),
-an output path that exists (nothing is ever overwritten) or lies inside the original bag, and a
+an output path that exists (nothing is ever overwritten) or lies inside the original bag (also
+when the bag is given as its MCAP file: the default output is then beside the bag), and a
 file that holds no MCAP data (nothing is written).
 """
 
@@ -25,7 +26,7 @@ from pathlib import Path
 from mcap.writer import CompressionType, Writer
 
 from walker_ros import exit_codes
-from walker_ros.bag.lock import lock_state
+from walker_ros.bag.lock import LOCK_NAME, lock_state
 from walker_ros.bag.metadata import (
     TopicInfo,
     bag_metadata,
@@ -73,10 +74,26 @@ class RepairReport:
         return exit_codes.DATA_DAMAGED if bad else exit_codes.OK
 
 
-def default_out(bag: Path) -> Path:
-    """``runs/bag`` -> ``runs/bag.repaired``; ``dir/x_0.mcap`` -> ``dir/x_0.repaired``."""
+def enclosing_bag(bag: Path) -> Path | None:
+    """The bag directory ``bag`` is or lies in: the directory itself, or for an MCAP file the
+    directory holding it when that is a bag (it has a ``metadata.yaml`` or a recorder's lock);
+    None for a file on its own."""
     bag = Path(bag)
-    base = bag.with_suffix("") if bag.is_file() else bag
+    if bag.is_dir():
+        return bag
+    parent = bag.parent
+    for marker in ("metadata.yaml", LOCK_NAME):
+        if (parent / marker).exists() or (parent / marker).is_symlink():
+            return parent
+    return None
+
+
+def default_out(bag: Path) -> Path:
+    """``runs/bag`` -> ``runs/bag.repaired``; ``runs/bag/x_0.mcap`` (a file in a bag) ->
+    ``runs/bag.repaired`` too, beside the bag and never inside it; ``dir/x.mcap`` (a file on its
+    own) -> ``dir/x.repaired``."""
+    bag = Path(bag)
+    base = enclosing_bag(bag) or bag.with_suffix("")
     return base.with_name(base.name + ".repaired")
 
 
@@ -108,9 +125,10 @@ def repair(bag: Path, out: Path | None = None) -> RepairReport:
             f"{out} exists: repair never overwrites anything; give another --out",
             exit_codes.BAD_INPUT,
         )
-    if bag.is_dir() and _inside(out, bag_dir):
+    original = enclosing_bag(bag)
+    if original is not None and _inside(out, original):
         raise RepairRefused(
-            f"{out} is inside the original bag {bag_dir}; give a path outside it",
+            f"{out} is inside the original bag {original}; give a path outside it",
             exit_codes.BAD_INPUT,
         )
     if not out.parent.is_dir():

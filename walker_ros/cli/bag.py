@@ -19,7 +19,7 @@ import sys
 from pathlib import Path
 
 from walker_ros import exit_codes
-from walker_ros.cli.common import NO_SPACE, crash
+from walker_ros.cli.common import NO_SPACE, ArgumentParser, crash
 
 
 def _when(span, t0: int | None) -> str:
@@ -121,7 +121,7 @@ def repair_cmd(bag: Path, out: Path | None) -> int:
 
 
 def main(argv: list[str] | None = None) -> int:
-    p = argparse.ArgumentParser(
+    p = ArgumentParser(
         prog="walker_bag", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )
     sub = p.add_subparsers(dest="cmd", required=True)
