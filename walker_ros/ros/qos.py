@@ -32,6 +32,8 @@
 
 from __future__ import annotations
 
+import importlib
+
 from rclpy.qos import (
     DurabilityPolicy,
     HistoryPolicy,
@@ -106,14 +108,17 @@ def _abs(topic: str) -> str:
 
 
 #: Every topic of the stack in the default namespace: absolute name -> (type, QoS its publishers
-#: offer). The recorder subscribes to all of them from its start (a short-lived publisher such as
-#: walker_push is recorded even if it comes and goes between two discovery passes), walker_view
-#: serves them, and the README's topic table lists them.
+#: offer), the one list of them: the recorder subscribes to all of them from its start (a
+#: short-lived publisher such as walker_push is recorded even if it comes and goes between two
+#: discovery passes), walker_view serves the same, and the README's topic table lists them. (The
+#: recorder's own ``recorded_clock`` is not in it: the recorder never records it.)
 WALKER_TOPICS: dict[str, tuple[str, QoSProfile]] = {
     CLOCK_TOPIC: ("rosgraph_msgs/msg/Clock", CLOCK),
     _abs(JOINT_STATES): ("sensor_msgs/msg/JointState", CONTROL),
     _abs(MID_STANCE): ("walker_msgs/msg/MidStance", EVENTS),
     _abs(FOOT_STRIKE): ("walker_msgs/msg/FootStrike", EVENTS),
+    _abs(CONTACT): ("walker_msgs/msg/Contact", EVENTS),
+    _abs(PUSH_OFF): ("walker_msgs/msg/PushOff", EVENTS),
     _abs(FALL): ("walker_msgs/msg/Fall", EVENTS),
     _abs(TERRAIN): ("walker_msgs/msg/Terrain", EVENTS),
     _abs(MARKERS_TOPIC): ("visualization_msgs/msg/MarkerArray", MARKERS),
@@ -128,3 +133,9 @@ WALKER_TOPICS: dict[str, tuple[str, QoSProfile]] = {
     # in force at each step from here
     PARAMETER_EVENTS_TOPIC: ("rcl_interfaces/msg/ParameterEvent", PARAMETER_EVENTS),
 }
+
+
+def msg_class(type_name: str):
+    """The Python class of a message type ``pkg/msg/Type`` (imported on first use)."""
+    pkg, kind, name = type_name.split("/")
+    return getattr(importlib.import_module(f"{pkg}.{kind}"), name)

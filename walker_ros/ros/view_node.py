@@ -1,11 +1,11 @@
 """walker_view: the running stack, live, in the Foxglove app (this PyPI set-up has no
 foxglove_bridge).
 
-Serves every walker topic (``qos.WALKER_TOPICS``: joint states, markers, the step-by-step events,
-diagnostics, ...) on a Foxglove WebSocket (the ``foxglove-sdk`` server, subprotocol
-``foxglove.sdk.v1``, bound to ``host``, 127.0.0.1 by default): each topic is a channel with its
-``ros2msg`` schema (the same text the bags embed) and the CDR bytes exactly as received, so the
-app decodes them as it decodes a bag.
+Serves every topic the recorder records from its start (``qos.WALKER_TOPICS``, the one list both
+use: joint states, markers, the step-by-step events, diagnostics, ...) on a Foxglove WebSocket
+(the ``foxglove-sdk`` server, subprotocol ``foxglove.sdk.v1``, bound to ``host``, 127.0.0.1 by
+default): each topic is a channel with its ``ros2msg`` schema (the same text the bags embed) and
+the CDR bytes exactly as received, so the app decodes them as it decodes a bag.
 Open the Foxglove app, "Open connection", ``ws://127.0.0.1:8765``, and load the layout
 ``share/walker_ros/config/foxglove/walker_layout.json``. Message times are the node's clock: sim
 time, like every stamp of the stack.
@@ -21,7 +21,6 @@ from walker_ros.bag.schema import message_definition
 from walker_ros.ros import qos
 from walker_ros.ros.node_base import WalkerNode, run_node
 from walker_ros.ros.params import ConfigError, ParamSpec
-from walker_ros.ros.recorder_node import msg_class
 
 PARAMS = (
     ParamSpec(
@@ -69,7 +68,7 @@ class ViewNode(WalkerNode):
             def on_bytes(data: bytes, channel=channel) -> None:
                 channel.log(data, log_time=self.get_clock().now().nanoseconds)
 
-            self.create_subscription(msg_class(type_name), topic, on_bytes, reader, raw=True)
+            self.create_subscription(qos.msg_class(type_name), topic, on_bytes, reader, raw=True)
 
     def ready_details(self) -> str:
         return (
