@@ -169,3 +169,73 @@ def test_the_lock_is_held_while_writing_and_gone_after_close(tmp_path):
     w.close()
     assert not (tmp_path / "b" / LOCK_NAME).exists()
     assert not lock_state(tmp_path / "b").held
+
+
+def _damaged_metadata(bag, kind: str) -> None:
+    meta = bag / "metadata.yaml"
+    good = meta.read_bytes()
+    meta.unlink()
+    if kind == "fifo":
+        os.mkfifo(meta)
+    elif kind == "directory":
+        meta.mkdir()
+    else:
+        meta.write_bytes(
+            {
+                "nul": b"\x00\x00rosbag2\x00",
+                "nul inside": good[:40] + b"\x00" + good[40:],
+                "not yaml": b"{{{: [",
+                "a list": b"- 1\n- 2\n",
+                "text": b"hello",
+                "wrong shape": b"rosbag2_bagfile_information:\n  topics_with_message_count: [5]\n"
+                b"  custom_data: [1]\n",
+                "5001 digits": b"rosbag2_bagfile_information: {x: " + b"1" * 5001 + b"}\n",
+                "a key twice": good + b"rosbag2_bagfile_information: {}\n",
+                "not utf-8": b"\xff\xfe\x00",
+            }[kind]
+        )
+
+
+METADATA_DAMAGE = ["nul", "nul inside", "not yaml", "a list", "text", "wrong shape",
+                   "5001 digits", "a key twice", "not utf-8", "fifo", "directory"]  # fmt: skip
+
+
+@pytest.mark.parametrize("kind", METADATA_DAMAGE)
+def test_a_damaged_metadata_yaml_is_reported_in_a_line_never_a_crash(tmp_path, kind):
+    """The issue: NUL bytes in metadata.yaml gave "internal error (a bug)", status 1, in info and
+    repair. Now info names the file as a problem (status 5: the bag is damaged) and repair
+    recovers every message with a note; neither waits on a FIFO."""
+    bag = tmp_path / "bag"
+    write_bag(bag, ticks=200).close()
+    _damaged_metadata(bag, kind)
+    expected = ((["info", bag], exit_codes.DATA_DAMAGED), (["repair", bag], exit_codes.OK))
+    for argv, status in expected:
+        p = subprocess.run(
+            [sys.executable, "-m", "walker_ros.cli.bag", *map(str, argv)],
+            capture_output=True, text=True, cwd=ROOT, timeout=120,
+        )  # fmt: skip
+        assert p.returncode == status, (argv, p.stdout + p.stderr)
+        assert "internal error" not in p.stderr and "Traceback" not in p.stderr, p.stderr
+        said = [line for line in p.stdout.splitlines() if "problem:" in line or "note:" in line]
+        assert len(said) == 1 and "metadata.yaml" in said[0], p.stdout
+
+
+def test_repair_of_the_mcap_file_of_a_bag_writes_beside_the_bag_never_inside(tmp_path):
+    """The issue: ``walker_bag repair BAG/x.mcap`` wrote BAG/x.repaired/ inside the bag."""
+    bag = tmp_path / "bag"
+    write_bag(bag, ticks=200).close()
+    inside_before = sorted(p.name for p in bag.iterdir())
+    src = mcap_file(bag)
+    assert default_out(src) == tmp_path / "bag.repaired"
+    rep = repair(src)
+    assert rep.out_dir == tmp_path / "bag.repaired" and rep.out_dir.is_dir()
+    assert sorted(p.name for p in bag.iterdir()) == inside_before  # nothing new in the bag
+    with pytest.raises(RepairRefused, match="inside the original bag") as refused:
+        repair(src, bag / "x.repaired")
+    assert refused.value.code == exit_codes.BAD_INPUT
+    assert sorted(p.name for p in bag.iterdir()) == inside_before
+    # an MCAP file on its own (no bag around it) is still repaired beside itself
+    alone = tmp_path / "alone"
+    alone.mkdir()
+    (alone / "x.mcap").write_bytes(src.read_bytes())
+    assert default_out(alone / "x.mcap") == alone / "x.repaired"

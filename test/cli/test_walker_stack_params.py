@@ -48,3 +48,24 @@ def test_a_scenario_over_the_step_cap_is_refused_before_anything_starts(tmp_path
     )  # fmt: skip
     assert p.returncode == 2 and "'steps'" in p.stderr
     assert sorted(x.name for x in tmp_path.iterdir()) == ["long.yaml"]  # no bag, no logs
+
+
+def test_a_5001_digit_step_count_or_a_repeated_key_is_one_line_and_status_2(tmp_path):
+    """The issue: walker_sim exited 1 and the launcher printed a traceback (Exceeds the limit
+    (4300 digits)); a scenario with steps 5 then steps 20 walked 20 steps."""
+    for name, text in (("big", "steps: " + "1" * 5001 + "\n"), ("dup", "steps: 5\nsteps: 20\n")):
+        scn = tmp_path / f"{name}.yaml"
+        scn.write_text(text)
+        for argv in (
+            ["walker_ros.cli.stack_params", "--scenario", scn, "--bag", tmp_path / "b",
+             "--out", tmp_path / "o.yaml"],
+            ["walker_ros.cli.sim", "--scenario", scn, "--out", tmp_path / "out", "--quiet"],
+        ):  # fmt: skip
+            p = subprocess.run(
+                [sys.executable, "-m", *map(str, argv)],
+                capture_output=True, text=True, cwd=ROOT, timeout=120,
+            )  # fmt: skip
+            assert p.returncode == 2, p.stdout + p.stderr
+            lines = p.stderr.strip().splitlines()
+            assert len(lines) == 1 and ("5001 digits" in lines[0] or "given twice" in lines[0])
+            assert not (tmp_path / "o.yaml").exists() and not (tmp_path / "out").exists()

@@ -166,5 +166,5 @@ def grid_in(
 
     parse.__name__ = "grid"
     parse.bounds = (lo, hi)  # type: ignore[attr-defined]
-    parse.sample = f"{lo!r}"  # type: ignore[attr-defined]
+    parse.sample = one.sample  # type: ignore[attr-defined]
     return parse

@@ -160,3 +160,79 @@ def test_the_slope_limit_is_where_the_start_gait_stops_existing():
     for slope in (-0.2570, 0.2570):
         with pytest.raises(ValueError):
             nominal_gait(slope)
+
+
+@pytest.mark.parametrize(
+    ("text", "line"),
+    [
+        ("steps: 5\nsteps: 20\n", 2),  # the issue: walked 20 steps, silently
+        ("steps: 5\ndisturbances:\n  - {step: 1, impulse: 0.01, step: 2}\n", 3),
+        ("steps: 5\ninitial:\n  theta_dot_mid: -0.1\n  theta_dot_mid: -0.2\n", 4),
+    ],
+)
+def test_a_key_given_twice_is_refused_naming_it_and_its_lines(text, line, tmp_path):
+    from walker_ros.core.sim.scenario import scenario_data
+
+    with pytest.raises(ScenarioError, match=rf"given twice.*line {line}|line {line}.*given twice"):
+        scenario_data(text.encode(), "scn")
+    f = tmp_path / "dup.yaml"
+    f.write_text(text)
+    with pytest.raises(ScenarioError, match="given twice"):
+        load_scenario(f)
+
+
+def test_the_same_keys_in_two_mappings_are_not_a_repeat():
+    from walker_ros.core.sim.scenario import scenario_data
+
+    data = scenario_data(
+        b"steps: 5\ndisturbances:\n  - {step: 1, impulse: 0.01}\n  - {step: 2, impulse: 0.02}\n",
+        "scn",
+    )
+    assert parse_scenario(data).disturbances[1].step == 2
+
+
+def test_every_reader_of_yaml_refuses_a_repeated_key():
+    """The scenario loader, the bounded reader of bag metadata and the parameter-value reader."""
+    from walker_ros.core.sim.scenario import bounded_yaml, user_yaml
+
+    for read in (bounded_yaml, lambda t: user_yaml(t, "VALUE")):
+        with pytest.raises(ScenarioError, match="given twice"):
+            read("a: 1\nb: {c: 1, c: 2}\n")
+        assert read("a: 1\nb: {c: 1, d: 2}\n") == {"a": 1, "b": {"c": 1, "d": 2}}
+
+
+def test_an_integer_of_5001_digits_is_a_scenario_error_not_a_value_error():
+    """Python refuses to convert more than 4,300 digits (ValueError deep in the loader: walker_sim
+    crashed with status 1, the launcher printed a traceback)."""
+    from walker_ros.core.sim.scenario import bounded_yaml, scenario_data
+
+    text = "steps: " + "1" * 5001 + "\n"
+    with pytest.raises(ScenarioError, match="5001 digits"):
+        scenario_data(text.encode(), "scn")
+    with pytest.raises(ScenarioError, match="5001 digits"):
+        bounded_yaml(text)
+
+
+def test_nul_bytes_are_a_scenario_error():
+    from walker_ros.core.sim.scenario import bounded_yaml, scenario_data
+
+    for read in (bounded_yaml, lambda t: scenario_data(t.encode(), "scn")):
+        with pytest.raises(ScenarioError, match="not valid YAML"):
+            read("\x00steps: 5\n")
+
+
+def test_only_a_regular_file_is_read_as_a_scenario(tmp_path):
+    """A FIFO used to block walker_sim for ever; a directory, a device: refused before a read."""
+    import os
+
+    from walker_ros.core.sim.scenario import read_scenario_bytes
+
+    fifo = tmp_path / "fifo.yaml"
+    os.mkfifo(fifo)
+    for path, kind in ((fifo, "FIFO"), (tmp_path, "directory"), ("/dev/zero", "device")):
+        with pytest.raises(ScenarioError, match=f"{kind}.*not a regular file"):
+            read_scenario_bytes(path)
+    big = tmp_path / "big.yaml"
+    big.write_bytes(b"#" * (2 * 1024 * 1024))
+    with pytest.raises(ScenarioError, match="more than"):
+        read_scenario_bytes(big)

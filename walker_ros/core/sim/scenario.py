@@ -349,7 +349,10 @@ def bounded_yaml(text: str, max_nodes: int = 100_000) -> Any:
     bomb), that nests deeper than Python can follow, gives a key twice or holds an integer too
     long to convert; raises ``ScenarioError``. For YAML written by other tools that may use
     aliases (rosbag2's ``metadata.yaml``, QoS in a bag's channels)."""
-    loader = _CheckedLoader(text)
+    try:  # the reader checks the text as it is built (NUL bytes raise here)
+        loader = _CheckedLoader(text)
+    except yaml.YAMLError as exc:
+        raise ScenarioError(f"not valid YAML: {_one_line(exc)}") from None
     try:
         node = loader.get_single_node()
         if node is None:
