@@ -37,9 +37,10 @@ def test_ros2_run_works_after_sourcing_env_sh():
 
 
 def test_ros2_says_which_walker_tool_does_another_verbs_job():
-    for verb, tool in [("bag info x", "walker_bag info"), ("param set /n a 1", "walker_param"),
+    for verb, tool in [("bag info x", "walker_bag info"), ("param bogus /n", "walker_param"),
                        ("topic pub /walker/disturbance", "walker_push"),
-                       ("bag play x", "walker_replay")]:  # fmt: skip
+                       ("bag play x", "walker_replay"),
+                       ("doctor", "pkg, node, topic, param")]:  # fmt: skip
         p = subprocess.run(
             ["bash", "-c", f"source scripts/env.sh && ros2 {verb}"],
             capture_output=True, text=True, cwd=ROOT, timeout=60,

@@ -58,3 +58,32 @@ def test_both_are_installed_under_share():
     share = get_package_share_directory("walker_ros")
     for rel in ("config/walker.rviz", "config/foxglove/walker_layout.json"):
         assert open(f"{share}/{rel}").read() == (ROOT / rel).read_text(), rel
+
+
+def test_the_view_and_the_recorder_use_one_list_of_every_topic_of_the_stack():
+    """walker_view served 15 of the 17 recorded topics (no /walker/contact, /walker/push_off):
+    every topic name qos.py defines is in qos.WALKER_TOPICS (but the recorder's own progress,
+    which it never records), and view_node takes its topics from there without importing the
+    recorder."""
+    import subprocess
+    import sys
+
+    from conftest import ROOT
+
+    from walker_ros.ros import qos
+
+    names = {
+        v
+        for k, v in vars(qos).items()
+        if k.isupper() and isinstance(v, str) and k not in ("NAMESPACE", "RECORDED_CLOCK")
+    }
+    assert {"contact", "push_off", "/clock"} <= names
+    assert {qos._abs(n) for n in names} == set(qos.WALKER_TOPICS)
+    for topic, (type_name, _profile) in qos.WALKER_TOPICS.items():
+        assert qos.msg_class(type_name).__name__ == type_name.rsplit("/", 1)[1], topic
+    code = (
+        "import sys, walker_ros.ros.view_node as v; "
+        "assert 'walker_ros.ros.recorder_node' not in sys.modules, 'view imports the recorder'"
+    )
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT)
+    assert p.returncode == 0, p.stderr
