@@ -18,7 +18,6 @@ recovers it) and exits with status 7 (``exit_codes.DISK_FULL``; 1 for another wr
 
 from __future__ import annotations
 
-import importlib
 import sys
 import time
 from pathlib import Path
@@ -45,11 +44,6 @@ _DUR = {
     DurabilityPolicy.VOLATILE: "volatile",
 }
 _HIST = {HistoryPolicy.KEEP_LAST: "keep_last", HistoryPolicy.KEEP_ALL: "keep_all"}
-
-
-def msg_class(type_name: str):
-    pkg, kind, name = type_name.split("/")
-    return getattr(importlib.import_module(f"{pkg}.{kind}"), name)
 
 
 class RecorderNode(WalkerNode):
@@ -176,7 +170,7 @@ class RecorderNode(WalkerNode):
         if self.write_error is not None:
             return
         try:
-            cls = msg_class(type_name)
+            cls = qos.msg_class(type_name)
             self.bag.add_topic(topic, type_name, offered)
         except BagWriteError as exc:
             self.stop_on_write_error(exc)
