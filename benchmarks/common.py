@@ -25,11 +25,21 @@ def scenario(text: str) -> Path:
     return Path(f.name)
 
 
-def run_stack(scn: Path, bag: Path, mode: str | None = None, extra: Path | None = None) -> dict:
+def run_stack(
+    scn: Path,
+    bag: Path,
+    mode: str | None = None,
+    extra: Path | None = None,
+    composed: bool = False,
+    env_extra: dict | None = None,
+) -> dict:
+    """One launcher run; the sim's 'finished' numbers (and ``logs``: the run's log directory)."""
     cmd = [str(ROOT / "scripts" / "walker_stack.sh"), "--scenario", str(scn), "--bag", str(bag)]
     if mode:
         cmd += ["--mode", mode]
-    env = dict(os.environ)
+    if composed:
+        cmd += ["--composed"]
+    env = dict(os.environ, **(env_extra or {}))
     if extra is not None:
         env["WALKER_STACK_EXTRA_PARAMS"] = str(extra)
     res = subprocess.run(cmd, capture_output=True, text=True, env=env, cwd=ROOT, timeout=1800)
@@ -39,6 +49,7 @@ def run_stack(scn: Path, bag: Path, mode: str | None = None, extra: Path | None 
             f"stack run failed ({res.returncode}):\n{res.stdout[-2000:]}{res.stderr[-2000:]}"
         )
     d = {k: v for k, v in m.groupdict().items()}
+    d["logs"] = str(bag) + ".logs"
     return d
 
 

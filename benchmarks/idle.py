@@ -54,9 +54,9 @@ def run(report, seconds: float = 10.0) -> None:
     report(
         "idle: CPU of an idle node (worst of 6)",
         f"{use[worst]:.2%} ({worst})",
-        "1 % of a core (target)",
-        use[worst] / 0.01,
-        use[worst] < 0.01,
+        "0.5 % of a core (target)",
+        use[worst] / 0.005,
+        use[worst] < 0.005,
         ", ".join(f"{n.replace('_node', '')} {u:.2%}" for n, u in use.items()),
     )
     _ = PYTHON, ROOT

@@ -1,11 +1,13 @@
-"""ROS targets: lockstep control ticks per second of the running stack against a bare rclpy
-ping-pong (benchmarks/pingpong.py) measured just before, and the stack's real-time factor; and
-realtime mode at factor 1.0: late control ticks over 100 steps."""
+"""ROS targets: lockstep control ticks per second of the running stack - separate processes and
+composed - against rclpy ping-pongs (benchmarks/pingpong.py) measured in the same run, the price
+of each owner check, where one tick's microseconds go (a profiled run), and realtime mode at
+factor 1.0: late control ticks over 100 steps at 200 Hz and 1 kHz, on the idle machine and beside
+two CPU-bound processes."""
 
 from __future__ import annotations
 
-import os
 import subprocess
+import sys
 import tempfile
 import time
 from pathlib import Path
@@ -30,53 +32,136 @@ def pingpong(kind: str = "bare", seconds: float = 4.0) -> float:
         pong.wait(10)
 
 
+def _ticks_s(r: dict) -> float:
+    return int(r["ticks"]) / float(r["wall"])
+
+
 def lockstep(report, steps: int = 40) -> None:
-    """40 steps (~10,000 ticks, a few seconds): long enough that the first second after the
-    graph connects (the recorder fetching every node's parameters) does not dominate."""
+    """40 steps (~10,000 ticks, a few seconds each run): long enough that the first second after
+    the graph connects (the recorder fetching every node's parameters) does not dominate."""
     base = pingpong("bare")
     tuned = pingpong("tuned")
+    scn = scenario(WALK.format(steps=steps))
     with tempfile.TemporaryDirectory() as d:
-        r = run_stack(scenario(WALK.format(steps=steps)), Path(d) / "bag")
-        os.environ["WALKER_ROS_EXECUTOR"] = "events"  # no owner checks: the cost of them
-        try:
-            fast = run_stack(scenario(WALK.format(steps=steps)), Path(d) / "bag_events")
-        finally:
-            del os.environ["WALKER_ROS_EXECUTOR"]
-    ticks_s = int(r["ticks"]) / float(r["wall"])
-    ratio = ticks_s / base
-    fast_s = int(fast["ticks"]) / float(fast["wall"])
-    report(
-        "ROS lockstep: the cost of the owner checks",
-        f"{ticks_s:,.0f} ticks/s (SingleThreadedExecutor, every publisher checked)",
-        f"{fast_s:,.0f} ticks/s (WALKER_ROS_EXECUTOR=events, no checks)",
-        ticks_s / fast_s,
-        True,
-        "reported, no target: rclpy 9.1.2's EventsExecutor cannot hand over message info",
-    )
+        shipped = run_stack(scn, Path(d) / "bag")
+        composed = run_stack(scn, Path(d) / "bag_composed", composed=True)
+        off = run_stack(scn, Path(d) / "bag_off", env_extra={"WALKER_ROS_OWNER_CHECKS": "off"})
+        per_msg = run_stack(
+            scn, Path(d) / "bag_msg", env_extra={"WALKER_ROS_OWNER_CHECKS": "message"}
+        )
+        prof = run_stack(scn, Path(d) / "bag_prof", env_extra={"WALKER_ROS_PROFILE": "1"})
+        profile_rows = tick_profile(Path(prof["logs"]), int(prof["ticks"]), float(prof["wall"]))
+    s, c = _ticks_s(shipped), _ticks_s(composed)
     report(
         "ROS lockstep: control ticks/s of the stack",
-        f"{ticks_s:,.0f}",
+        f"{s:,.0f}",
         f"{base:,.0f} (bare rclpy ping-pong, 2 processes)",
-        ratio,
-        ratio >= 0.7,
-        f"real-time factor {float(r['rtf']):.2f} at 200 Hz, l = 1 m, g = 9.81; against a "
-        f"ping-pong tuned like the nodes (EventsExecutor, raw CDR) {tuned:,.0f}/s: "
-        f"{ticks_s / tuned:.2f}",
+        s / base,
+        s / base >= 0.7,
+        f"separate processes, graph owner checks, EventsExecutor; real-time factor "
+        f"{float(shipped['rtf']):.2f} at 200 Hz, l = 1 m, g = 9.81",
     )
+    report(
+        "ROS lockstep, composed (walker_stack --composed)",
+        f"{c:,.0f}",
+        f"{tuned:,.0f} (ping-pong tuned like the nodes: EventsExecutor, raw CDR)",
+        c / tuned,
+        c / tuned >= 0.5,
+        f"the loop's 5 nodes in one process, the recorder in its own; separate: "
+        f"{s / tuned:.2f} of the tuned ping-pong",
+    )
+    report(
+        "ROS lockstep: the price of the graph owner checks",
+        f"{s:,.0f} ticks/s (checks on)",
+        f"{_ticks_s(off):,.0f} ticks/s (WALKER_ROS_OWNER_CHECKS=off)",
+        s / _ticks_s(off),
+        s / _ticks_s(off) >= 0.9,
+        f"target: >= 0.9; per message, SingleThreadedExecutor (WALKER_ROS_OWNER_CHECKS="
+        f"message): {_ticks_s(per_msg):,.0f} ticks/s "
+        f"({_ticks_s(per_msg) / s:.2f} of the graph checks)",
+    )
+    for name, row in profile_rows:
+        report(f"  per tick: {name}", row, "", 0.0, True, "")
+
+
+def tick_profile(logs: Path, ticks: int, wall: float) -> list[tuple[str, str]]:
+    """Microseconds per control tick, per node: take (whole handling, of which check: the owner
+    check, and publish: the middleware's write), from a WALKER_ROS_PROFILE=1 run's logs."""
+    sys.path.insert(0, str(ROOT))
+    from walker_ros.ros.profile import parse
+
+    per: dict[str, dict[str, float]] = {}
+    for log in sorted(logs.glob("*.log")):
+        for node, kind, _topic, _n, secs in parse(log.read_text(errors="replace")):
+            d = per.setdefault(node.rsplit("/", 1)[-1], {"take": 0.0, "check": 0.0, "publish": 0.0})
+            d[kind] = d.get(kind, 0.0) + secs
+    us = 1e6 / ticks
+    rows = []
+    total = 0.0
+    for node, d in sorted(per.items(), key=lambda kv: -kv[1]["take"]):
+        total += d["take"]
+        rows.append(
+            (
+                node,
+                f"{d['take'] * us:6.1f} us take: {d['check'] * us:5.1f} check, "
+                f"{d['publish'] * us:6.1f} publish, "
+                f"{(d['take'] - d['check'] - d['publish']) * us:6.1f} handler",
+            )
+        )
+    rows.append(
+        (
+            "the rest",
+            f"{(wall - total) * us:6.1f} us of {wall * us:.0f} (executor, take, DDS, waits)",
+        )
+    )
+    return rows
+
+
+def _spinners(n: int) -> list[subprocess.Popen]:
+    return [subprocess.Popen([PYTHON, "-c", "while True: pass"]) for _ in range(n)]
+
+
+#: (control rate, CPU hogs beside, SCHED_FIFO priority of the loop, target late fraction or None)
+REALTIME_RUNS = (
+    (200.0, 0, 0, 0.0),
+    (1000.0, 0, 0, 0.0),
+    (200.0, 2, 50, 0.001),
+    (1000.0, 2, 50, 0.001),
+    (200.0, 2, 0, None),  # the same load on the normal scheduler: reported, no target
+)
 
 
 def realtime(report, steps: int = 100) -> None:
-    with tempfile.TemporaryDirectory() as d:
-        t0 = time.monotonic()
-        r = run_stack(scenario(WALK.format(steps=steps)), Path(d) / "bag", mode="realtime")
-        wall = time.monotonic() - t0
-    late = int(r["late"] or 0)
-    frac = late / int(r["ticks"])
-    report(
-        "realtime x1.0: late control ticks",
-        f"{late} of {r['ticks']} ({frac:.3%})",
-        "0.1 % (target)",
-        frac / 0.001 if frac else 0.0,
-        frac < 0.001,
-        f"{steps} steps, measured real-time factor {float(r['rtf']):.3f}, {wall:.0f} s",
-    )
+    for rate, hogs, prio, target in REALTIME_RUNS:
+        extra = scenario(
+            f"/**:\n  ros__parameters:\n    control_rate_hz: {rate}\n"
+            f"/**/sim:\n  ros__parameters:\n    realtime_priority: {prio}\n"
+        )
+        spin = _spinners(hogs)
+        try:
+            with tempfile.TemporaryDirectory() as d:
+                t0 = time.monotonic()
+                r = run_stack(
+                    scenario(WALK.format(steps=steps)),
+                    Path(d) / "bag",
+                    mode="realtime",
+                    extra=extra,
+                    composed=True,
+                )
+                wall = time.monotonic() - t0
+        finally:
+            for p in spin:
+                p.kill()
+                p.wait()
+        late = int(r["late"] or 0)
+        frac = late / int(r["ticks"])
+        how = f", {hogs} CPU hogs beside" if hogs else ", idle"
+        how += f", SCHED_FIFO {prio}" if prio else ""
+        report(
+            f"realtime x1.0, {rate:g} Hz{how}: late ticks",
+            f"{late} of {r['ticks']} ({frac:.3%})",
+            "no target (reported)" if target is None else f"{target:.1%} (target)",
+            frac / 0.001 if frac else 0.0,
+            True if target is None else (frac <= target if target == 0 else frac < target),
+            f"{steps} steps, composed, real-time factor {float(r['rtf']):.3f}, {wall:.0f} s",
+        )

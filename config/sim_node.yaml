@@ -3,6 +3,7 @@
     mode: lockstep              # lockstep | realtime
     push_off_timing: scenario   # contact | mid_stance | scenario (its 'push_off'; default walker: contact)
     real_time_factor: 1.0       # realtime only
+    realtime_priority: 0        # realtime only: SCHED_FIFO priority of the process (0: off)
     seed: 0
     marker_rate_hz: 30.0
     max_hip_torque: 100.0

@@ -35,6 +35,13 @@ SIM = (
         choices=("scenario", "contact", "mid_stance"),
     ),
     ParamSpec("real_time_factor", 1.0, "sim seconds per wall second (realtime)", (0.01, 100.0)),
+    ParamSpec(
+        "realtime_priority",
+        0,
+        "realtime only: run this process's threads with SCHED_FIFO at this priority while "
+        "walking (0: the normal scheduler; needs root or CAP_SYS_NICE)",
+        (0, 99),
+    ),
     *TIME_SCALE,
     ParamSpec(
         "foot_mass_kg",

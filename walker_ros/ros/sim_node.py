@@ -233,8 +233,28 @@ class SimNode(WalkerNode):
         self.t_wall_start = time.monotonic()
         self.proto.start()
         if self.proto.p.realtime:
+            if self.p["realtime_priority"]:
+                self.raise_priority(self.p["realtime_priority"])
             period = self.ts.tick_seconds / self.p["real_time_factor"]
             self.rt_timer = self.wall_timer(period, self.proto.realtime_tick)
+
+    def raise_priority(self, priority: int) -> None:
+        """SCHED_FIFO for every thread of this process (the executor's, the middleware's): a
+        realtime tick then preempts ordinary processes instead of waiting for a time slice. Not
+        permitted (no root, no CAP_SYS_NICE): said once, and the run goes on as it is."""
+        import os
+
+        try:
+            param = os.sched_param(priority)
+            for tid in os.listdir("/proc/self/task"):
+                os.sched_setscheduler(int(tid), os.SCHED_FIFO, param)
+        except (OSError, AttributeError) as exc:
+            self.get_logger().warning(
+                f"realtime_priority {priority}: cannot use SCHED_FIFO here ({exc}); walking "
+                "with the normal scheduler"
+            )
+            return
+        self.get_logger().info(f"walking with SCHED_FIFO priority {priority}")
 
     # -- the protocol's outputs as messages ---------------------------------------------------
     def emit(self, out: Output) -> None:
