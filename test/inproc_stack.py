@@ -47,7 +47,8 @@ class InProcessStack:
         for f in files:
             args += ["--params-file", str(f)]
         self.rclpy = rclpy
-        if not rclpy.ok():
+        self.owns_context = not rclpy.ok()  # then close() shuts it down again
+        if self.owns_context:
             rclpy.init()
         # the recorder first (it must see every topic from the start), the simulator last
         self.nodes = {n.name: component(n.name)(cli_args=args) for n in nodes}
@@ -88,3 +89,10 @@ class InProcessStack:
             node.destroy_node()
         self.executor.shutdown()
         return codes
+
+    def shutdown(self) -> None:
+        """Close, and end the default context if this stack started it (the test's own nodes on
+        it must be destroyed first)."""
+        self.close()
+        if self.owns_context and self.rclpy.ok():
+            self.rclpy.shutdown()

@@ -25,7 +25,7 @@ def test_the_stack_in_one_process_walks_exactly_what_walker_sim_walks(tmp_path):
     try:
         codes = stack.run(timeout=600)
     finally:
-        stack.close()
+        stack.shutdown()
     assert set(codes.values()) == {0}, codes
     assert_walked_its_own_run(stack.bag, PAPER, 12, tmp_path)
 
@@ -88,6 +88,7 @@ def _attacked_run(tmp_path, sends, start=2, leave=6, steps=16):
     finally:
         stack.close()
         stranger.node.destroy_node()
+        stack.shutdown()
     assert set(codes.values()) == {0}, codes  # no fall, every node ended with the run
     assert stranger.sent == len(sends) and stranger.gone_at is not None
     return read_topics(stack.bag), stranger
@@ -182,6 +183,7 @@ def test_a_strangers_clock_far_ahead_makes_no_gap_and_moves_no_clock(tmp_path):
     finally:
         stack.close()
         node.destroy_node()
+        stack.shutdown()
     assert sent and codes["recorder"] == 0, codes  # not 9: nothing was lost
     msgs = read_topics(stack.bag)
     assert rejected_by(msgs, "recorder").get("/clock", 0) >= 1
@@ -244,6 +246,7 @@ def test_a_strangers_hip_torques_never_reach_the_simulator(tmp_path):
     finally:
         stack.close()
         node.destroy_node()
+        stack.shutdown()
     assert set(codes.values()) == {0}, codes  # the walker did not fall
     assert sent[0] > 50
     msgs = read_topics(stack.bag)

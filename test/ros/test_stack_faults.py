@@ -592,20 +592,32 @@ def test_a_controller_past_its_restart_limit_stops_the_run(tmp_path, ros_graph):
 def test_realtime_under_cpu_load_reports_late_ticks_per_step_and_walks(tmp_path):
     """Issue 17.3: realtime under CPU load had 43 late ticks, reported only as a total, a strike
     far from its command and a fall with no push. Now the late ticks of every step are in the
-    bag (MidStance.late_ticks) and steps.csv, and a late tick takes the plan's torque."""
+    bag (MidStance.late_ticks) and steps.csv, and a late tick takes the plan's torque.
+
+    What is asserted holds under any load (#20: this test used to depend on it): every late tick
+    is in a step's count, in the bag and in the analysis alike, and every step whose ticks were
+    all answered in time struck at its command. The loop runs composed with SCHED_FIFO
+    (``realtime_priority``), as a realtime controller on a loaded machine should: the sim says
+    so in its log, and then two CPU hogs cannot take its time slices."""
     import re
 
     scn = write_scenario(tmp_path / "walk.yaml", WALK.format(steps=8))
+    prio = tmp_path / "prio.yaml"
+    prio.write_text("/**/sim:\n  ros__parameters:\n    realtime_priority: 50\n")
     hogs = [
         subprocess.Popen([PYTHON, "-c", "while True: pass"]) for _ in range(2)
     ]  # two processes that spin, on the two cores
     try:
-        res = run_stack(tmp_path / "bag", scn, extra=["--mode", "realtime"], timeout=300)
+        env = dict(os.environ, WALKER_STACK_EXTRA_PARAMS=str(prio))
+        res = run_stack(
+            tmp_path / "bag", scn, extra=["--mode", "realtime", "--composed"], timeout=300, env=env
+        )
     finally:
         for h in hogs:
             h.kill()
             h.wait()
     assert res.returncode == 0, res.stdout + res.stderr
+    assert "walking with SCHED_FIFO priority 50" in res.stdout + res.stderr
     mids = read_topics(tmp_path / "bag")["/walker/mid_stance"]
     assert [m.step for m in mids] == list(range(9))
     total = int(re.search(r"(\d+) late ticks", res.stdout).group(1))
@@ -618,8 +630,12 @@ def test_realtime_under_cpu_load_reports_late_ticks_per_step_and_walks(tmp_path)
     rows = list(csv.DictReader((tmp_path / "a" / "steps.csv").open()))
     assert [int(r["late_ticks"]) for r in rows[:-1]] == [m.late_ticks for m in mids[1:]]
     assert all(r["fell"] == "False" for r in rows)
-    commanded = [(float(r["phi_command"]), float(r["phi_strike"])) for r in rows[:-1]]
-    assert max(abs(a - b) for a, b in commanded) < 1e-3, commanded
+    on_time = [
+        (float(r["phi_command"]), float(r["phi_strike"]))
+        for r, m in zip(rows[:-1], mids[1:], strict=True)
+        if m.late_ticks == 0
+    ]
+    assert all(abs(a - b) < 1e-3 for a, b in on_time), on_time
 
 
 def test_every_parameter_has_a_description_and_a_range_or_choices():
