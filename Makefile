@@ -10,7 +10,7 @@ ENV := source scripts/env.sh &&
 MSG_SOURCES := $(shell find msg_defs -type f 2>/dev/null) cmake/fix_wheel_include_dirs.cmake
 PKG_SOURCES := setup.py setup.cfg package.xml resource/walker_ros $(wildcard config/*.yaml config/*.xml config/scenarios/*.yaml config/*.rviz config/foxglove/*.json launch/*.py)
 
-.PHONY: setup demo paper load test lint typecheck layers unit bench clean help colcon-test
+.PHONY: setup demo paper load test lint typecheck layers unit bench docs clean help colcon-test
 
 help:
 	@echo "make setup  - create .venv, install pinned ROS 2 Kilted wheels and tools, build walker_msgs and walker_ros"
@@ -19,6 +19,7 @@ help:
 	@echo "make paper  - regenerate the paper's section-4 figures into out/paper/ with paper.md"
 	@echo "make load   - the 10-minute 1 kHz recording test (make test runs a 1-minute one)"
 	@echo "make bench  - benchmarks"
+	@echo "make docs   - rewrite the generated reference sections of docs/ from the code"
 
 setup: $(STAMP_BUILD) $(VENV)/bin/ros2
 
@@ -74,6 +75,9 @@ colcon-test: setup  # the pytest suite through colcon, as on a full ROS 2 instal
 
 bench: setup
 	$(ENV) python benchmarks/run.py
+
+docs: setup  # the generated sections of docs/ (walker_docs; test/test_docs.py holds them equal)
+	$(ENV) walker_docs
 
 clean:
 	rm -rf build install log

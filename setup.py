@@ -16,6 +16,7 @@ EXECUTABLES = {
     "walker_replay": "walker_ros.cli.replay:main",
     "walker_stack_params": "walker_ros.cli.stack_params:main",
     "walker_param": "walker_ros.cli.param:main",
+    "walker_docs": "walker_ros.cli.docs:main",
     "sim_node": "walker_ros.ros.sim_node:main",
     "slope_estimator_node": "walker_ros.ros.slope_estimator_node:main",
     "dclf_controller_node": "walker_ros.ros.dclf_controller_node:main",

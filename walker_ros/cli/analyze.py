@@ -29,7 +29,8 @@ def _progress(quiet: bool):
     return say
 
 
-def main(argv: list[str] | None = None) -> int:
+def build_parser() -> ArgumentParser:
+    """The command line of walker_analyze (also read by walker_docs)."""
     p = ArgumentParser(
         prog="walker_analyze",
         description=__doc__,
@@ -40,6 +41,11 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--out", required=True, help="output directory")
     p.add_argument("--no-gif", action="store_true", help="skip the animation (faster)")
     p.add_argument("--quiet", action="store_true")
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = build_parser()
     args = p.parse_args(argv)
     if not args.compare and not args.run:
         p.error("give a run to analyse, or --compare A B")

@@ -120,7 +120,8 @@ def repair_cmd(bag: Path, out: Path | None) -> int:
     return rep.exit_code
 
 
-def main(argv: list[str] | None = None) -> int:
+def build_parser() -> ArgumentParser:
+    """The command line of walker_bag (also read by walker_docs)."""
     p = ArgumentParser(
         prog="walker_bag", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )
@@ -129,6 +130,11 @@ def main(argv: list[str] | None = None) -> int:
     rp = sub.add_parser("repair", help="recover the bag into a new one")
     rp.add_argument("bag")
     rp.add_argument("--out", help="the new bag directory (default: BAG.repaired)")
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = build_parser()
     args = p.parse_args(argv)
     bag = Path(args.bag)
     try:

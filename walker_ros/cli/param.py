@@ -20,7 +20,8 @@ from walker_ros.cli import run_domain
 from walker_ros.cli.common import ArgumentParser, float_in
 
 
-def main(argv: list[str] | None = None) -> int:
+def build_parser() -> ArgumentParser:
+    """The command line of walker_param (also read by walker_docs)."""
     p = ArgumentParser(
         prog="walker_param",
         description=__doc__,
@@ -37,6 +38,11 @@ def main(argv: list[str] | None = None) -> int:
         help="seconds to wait for the node",
     )
     run_domain.add_arguments(p)
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = build_parser()
     args, ros_args = p.parse_known_args(argv)
     run_domain.apply(p, args)
     if args.verb in ("get", "set") and args.name is None:

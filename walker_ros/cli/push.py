@@ -27,7 +27,8 @@ from walker_ros.cli.common import INT32_MAX, ArgumentParser, float_in, int_in
 EXIT_REFUSED = 3
 
 
-def main(argv: list[str] | None = None) -> int:
+def build_parser() -> ArgumentParser:
+    """The command line of walker_push (also read by walker_docs)."""
     p = ArgumentParser(prog="walker_push", description=__doc__)
     p.add_argument(
         "--impulse",
@@ -55,6 +56,11 @@ def main(argv: list[str] | None = None) -> int:
         help="seconds to wait for the simulator",
     )
     run_domain.add_arguments(p)
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = build_parser()
     args, ros_args = p.parse_known_args(argv)
     run_domain.apply(p, args)
 

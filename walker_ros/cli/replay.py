@@ -69,7 +69,8 @@ def load(
     return out, res
 
 
-def main(argv: list[str] | None = None) -> int:
+def build_parser() -> ArgumentParser:
+    """The command line of walker_replay (also read by walker_docs)."""
     p = ArgumentParser(
         prog="walker_replay",
         description=__doc__,
@@ -97,6 +98,11 @@ def main(argv: list[str] | None = None) -> int:
     )
     p.add_argument("--quiet", action="store_true")
     run_domain.add_arguments(p)
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = build_parser()
     args, ros_args = p.parse_known_args(argv)
     domain = run_domain.apply(p, args)
     try:

@@ -21,7 +21,8 @@ from walker_ros.cli.common import (
 from walker_ros.core.sim.scenario import MAX_STEPS
 
 
-def main(argv: list[str] | None = None) -> int:
+def build_parser() -> ArgumentParser:
+    """The command line of walker_sim (also read by walker_docs)."""
     p = ArgumentParser(
         prog="walker_sim", description=__doc__, formatter_class=argparse.RawTextHelpFormatter
     )
@@ -36,6 +37,11 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--steps", type=int_in(1, MAX_STEPS), help="override the number of steps")
     p.add_argument("--passive", action="store_true", help="no control: the passive walker")
     p.add_argument("--quiet", action="store_true", help="no progress output")
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = build_parser()
     args = p.parse_args(argv)
     try:
         return _run(args)

@@ -124,7 +124,8 @@ def dump_params(data: dict) -> str:
     return yaml.dump(data, Dumper=_QuotingDumper, sort_keys=False)
 
 
-def main(argv: list[str] | None = None) -> int:
+def build_parser() -> ArgumentParser:
+    """The command line of walker_stack_params (also read by walker_docs)."""
     p = ArgumentParser(
         prog="walker_stack_params",
         description=__doc__,
@@ -153,6 +154,11 @@ def main(argv: list[str] | None = None) -> int:
         type=float_in(0.0, 1.0, lo_open=True, hi_open=True),
         help="the DCLF rate (default: the scenario's)",
     )
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = build_parser()
     args = p.parse_args(argv)
     if args.nodes:
         for name, exe, members in processes_for(args.nodes, args.composed):

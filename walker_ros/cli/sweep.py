@@ -107,7 +107,8 @@ def write_csv(path: Path, header: list[str], rows: list[tuple]) -> None:
         w.writerows(rows)
 
 
-def main(argv: list[str] | None = None) -> int:
+def build_parser() -> ArgumentParser:
+    """The command line of walker_sweep (also read by walker_docs)."""
     p = ArgumentParser(
         prog="walker_sweep",
         description=__doc__,
@@ -185,6 +186,11 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--workers", type=int_in(1, 1024), help="local processes (default: every core)")
     p.add_argument("--scheduler", help="Dask scheduler address, e.g. tcp://127.0.0.1:8786")
     p.add_argument("--quiet", action="store_true")
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = build_parser()
     args = p.parse_args(argv)
     t0 = time.monotonic()
 
