@@ -255,7 +255,8 @@ def render(text: str, page_sections: dict[str, Callable[[], str]], page: str = "
     """``text`` with every generated section rewritten; a section's markers must be there."""
     for name, make in page_sections.items():
         begin = BEGIN.format(name=name)
-        pattern = re.compile(re.escape(begin) + r"\n.*?" + re.escape(END), re.S)
+        # the markers alone on their lines (this module's --help quotes them indented)
+        pattern = re.compile(f"^{re.escape(begin)}\n.*?^{re.escape(END)}$", re.S | re.M)
         if not pattern.search(text):
             raise ValueError(f"{page}: no section '{begin}' ... '{END}'")
         body = make()
