@@ -74,7 +74,7 @@ colcon-test: setup  # the pytest suite through colcon, as on a full ROS 2 instal
 	$(ENV) colcon --log-base build/log test-result --test-result-base build/walker_ros
 
 bench: setup
-	$(ENV) python benchmarks/run.py
+	$(ENV) python benchmarks/run.py --docs
 
 docs: setup  # the generated sections of docs/ (walker_docs; test/test_docs.py holds them equal)
 	$(ENV) walker_docs

@@ -237,11 +237,13 @@ done
 trap - EXIT
 # every node ends by itself on the sim's /walker/run_end (the recorder after what is still queued):
 # give them a few seconds before stopping what is left
+declare -A BY_ITSELF=()  # the nodes that ended by themselves (on the run's end)
+for name in "${!ENDED[@]}"; do BY_ITSELF[$name]=1; done
 for _ in $(seq 100); do
   left=0
   for name in "${ORDER[@]}"; do
-    [[ "$name" == sim || -n "${ENDED[$name]:-}" ]] && continue
-    kill -0 "${PIDS[$name]}" 2>/dev/null && left=1
+    [[ "$name" == sim || -n "${BY_ITSELF[$name]:-}" ]] && continue
+    if kill -0 "${PIDS[$name]}" 2>/dev/null; then left=1; else BY_ITSELF[$name]=1; fi
   done
   [[ $left == 0 ]] && break
   sleep 0.1
@@ -261,6 +263,13 @@ if [[ ${#FAILED[@]} -gt 0 ]]; then
   echo "walker_stack: node(s) failed: ${FAILED[*]}; logs in $LOGS" >&2
   [[ -n "${DISK_FULL:-}" ]] && exit 7
   exit 1
+fi
+if [[ -n "${PIDS[recorder]:-}" && -z "${BY_ITSELF[recorder]:-}" \
+      && ( "$SIM_STATUS" == 0 || "$SIM_STATUS" == 3 ) ]]; then
+  # the sim ended its run, but the recorder did not end with it: it never received the run's end
+  echo "walker_stack: the recorder never received the end of the run (/walker/run_end); the bag" \
+    "may lack its last messages" >&2
+  DATA_LOST=1
 fi
 if [[ -n "${DATA_LOST:-}" ]]; then  # before a fall: what the bag says of the walk is incomplete
   [[ "$SIM_STATUS" == 3 ]] && echo "walker_stack: the walker FELL (see the sim log)" >&2

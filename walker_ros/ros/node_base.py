@@ -189,6 +189,7 @@ class WalkerNode(SimTimeNode):
         self._held_timer = None
         self._guard_clock_subscription()
         self.run_end: tuple[int, str] | None = None  # (the sim's status, why) once it ended
+        self.run_end_ticks: int | None = None  # the ticks the sim says it simulated
         if self.FOLLOWS_RUN_END:
             from walker_msgs.msg import RunEnd
 
@@ -200,6 +201,7 @@ class WalkerNode(SimTimeNode):
         if self.run_end is not None:
             return
         self.run_end = (int(msg.status), str(msg.reason)[:200])
+        self.run_end_ticks = int(msg.ticks)
         if not self.p["exit_on_run_end"]:
             self.get_logger().info(
                 f"the run ended ({self.run_end[1]}, status {self.run_end[0]}); staying "

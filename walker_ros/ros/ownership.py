@@ -19,8 +19,9 @@ namespace and endpoint GID of every publisher):
   spin rclpy's EventsExecutor (``make bench`` shows both).
 - ``TopicOwner`` (``WALKER_ROS_OWNER_CHECKS=message``, SingleThreadedExecutor): each message's
   publisher GID (message info) against the owner's; a stranger's messages are refused one by one
-  and the owner's still taken, so two stacks put in one domain on purpose stay apart - at about
-  a third of the loop's speed.
+  and the owner's still taken, so the run walks on under control beside a stranger - at about a
+  third of the loop's speed. (Neither check tells apart two nodes of the same name: two stacks
+  in one domain and namespace both have a ``/walker/sim``.)
 
 Each message's publisher is known by its GID (``MessageInfo.publisher_gid``, the DDS writer's
 id); the GIDs of a topic's owner come from the graph (``get_publishers_info_by_topic``: node

@@ -395,7 +395,36 @@ class RecorderNode(WalkerNode):
             "bag": str(self.bag.dir),
         }
 
+    def tail_gaps(self) -> None:
+        """The run's end says how many ticks the sim simulated: per-tick messages the bag lacks
+        after its last one are a gap too (a recorder cut off from the sim would otherwise end
+        with a bag that looks whole, #20), and a bag without the run's end says so."""
+        if self.run_end_ticks is None:
+            self.bag.custom["run_end"] = (
+                "not recorded: the run was stopped before its end, or its end never reached the "
+                "recorder (the bag may lack the last messages)"
+            )
+            return
+        status, why = self.run_end if self.run_end is not None else (0, "")
+        self.bag.custom["run_end"] = (
+            f"recorded: {why} (status {status}), {self.run_end_ticks} ticks"
+        )
+        last_ns = round((self.run_end_ticks - 1) * self.tick_ns)
+        for topic in gaps.TICK_TOPICS:
+            got = self.gaps.last_ns.get(topic)
+            if got is not None and got >= last_ns - self.tick_ns / 2:
+                continue
+            start = got if got is not None else round(-self.tick_ns)
+            lost = round((last_ns - start) / self.tick_ns)
+            gap = gaps.Gap(topic, start, last_ns + round(self.tick_ns), lost)
+            self.gaps.gaps.append(gap)
+            self.counters[f"lost ticks {topic}"] += gap.lost
+            self.guarded(self.bag.add_metadata, *gap.record(len(self.gaps.gaps)))
+            self.get_logger().warning(f"gap at the end of the recording: {gap.describe()}")
+
     def on_shutdown(self) -> None:
+        if self.write_error is None:
+            self.tail_gaps()
         if self.gaps.gaps:
             self.bag.custom["recording_gaps"] = gaps.summary_text(self.gaps.gaps)
             if self.exit_code in (None, exit_codes.OK):
