@@ -34,7 +34,6 @@ from scipy.optimize import brentq, minimize_scalar
 from walker_ros.core.gait.step_map import (
     next_theta_dot_mid,
     next_theta_dot_mid_and_slope,
-    next_theta_dot_mid_and_slope_array,
     next_theta_dot_mid_array,
     push_off_between,
     push_off_for,
@@ -112,6 +111,100 @@ def steps_to_converge(e0: float, ek: float, lambda_: float) -> tuple[float, floa
     return 2.0 * ratio / -math.log(1.0 - lambda_), 2.0 * ratio / lambda_
 
 
+def _gap(td: float, phi: float, slope: float, target_sq: float) -> tuple[float, float]:
+    """Eq. 16 in squared form: (theta'_{k+1}^2 - target^2, a^2).
+
+    theta'_{k+1} = -sqrt(b2) with b2 = a^2 cos^2(phi) - 2 (cos(slope) - cos(phi/2 + slope)) and
+    a^2 = theta'_k^2 + 2 (cos(slope) - cos(phi/2 - slope)); where a^2 > 0 and cos(phi) > 0 (so
+    theta'+ = -a cos(phi) < 0) eq. 16 = target < 0 is exactly b2 = target^2. Unlike eq. 16 itself
+    (nan where the next mid-stance is not reached, with an infinite slope at that edge), the gap is
+    analytic in phi, so it can be bracketed right up to the edge of the region eq. 16 covers."""
+    c0 = math.cos(slope)
+    a2 = td * td + 2.0 * (c0 - math.cos(0.5 * phi - slope))
+    cp = math.cos(phi)
+    return a2 * cp * cp - 2.0 * (c0 - math.cos(0.5 * phi + slope)) - target_sq, a2
+
+
+def gap_curvature_bound(td, slope, phi_min: float, phi_max: float):
+    """An upper bound of |d^2 gap / d phi^2| over [phi_min, phi_max] (floats or arrays).
+
+    gap = A C + B - target^2 with A = a^2, C = cos^2(phi), B = 2 (cos(phi/2 + slope) - cos(slope)):
+    |A''| <= 1/2, |A'| = |sin(phi/2 - slope)| <= x, |A| <= theta'^2 + x^2 (2 |cos(s) - cos(u)| <=
+    u^2 for |u| >= |s|), |C| <= 1, |C'| <= 1, |C''| <= 2, |B''| <= 1/2, with
+    x = max |phi| / 2 + |slope|; so |gap''| <= 1 + 2 x + 2 (theta'^2 + x^2)."""
+    x = 0.5 * max(abs(phi_min), abs(phi_max)) + abs(slope)
+    return 1.01 * (1.0 + 2.0 * x + 2.0 * (td * td + x * x)) + 1e-12
+
+
+def _may_dip(g0, g1, c):
+    """Whether a function with values g0, g1 >= 0 (the same sign, taken positive) at the ends of
+    a cell of width h and |second derivative| <= M can reach zero inside (c = M h^2 / 2; floats
+    or arrays): it stays above its lower bound q(t) = g0 + (g1 - g0) t - c t (1 - t), t in
+    [0, 1], whose minimum is at t* = 1/2 - (g1 - g0) / (2 c)."""
+    t = 0.5 - (g1 - g0) / (2.0 * c)
+    return (t > 0.0) & (t < 1.0) & (g0 + (g1 - g0) * t - c * t * (1.0 - t) <= 0.0)
+
+
+def step_angle_roots(td: float, target: float, slope: float, p: DclfParams) -> list[float]:
+    """Every step angle in [phi_min, phi_max] at which eq. 16 (no push-off) gives ``target``.
+
+    The gap of ``_gap`` is sampled on ``grid_points`` angles; each cell with a sign change holds a
+    root (Brent's method); a cell without one can still hold two roots only if its gap comes
+    close enough to zero for its curvature (``gap_curvature_bound``, ``_may_dip``), and such
+    cells are halved until they show a sign change or the bound rules a root out. Where eq. 16
+    is undefined at one end of a cell (a^2 <= 0: the stance leg does not reach the strike angle;
+    only uphill) the edge is found by bisection and the cell cut there. So no root with a sign
+    change is missed."""
+    if not target < 0.0:
+        return []
+    t2 = target * target
+    lo, hi = max(p.phi_min_rad, -0.5 * math.pi), p.phi_max_rad
+    if not lo < hi:
+        return []
+    curv = gap_curvature_bound(td, slope, lo, hi)
+    n = p.grid_points
+    xs = [lo + (hi - lo) * i / (n - 1) for i in range(n)]
+    vs = [_gap(td, x, slope, t2) for x in xs]
+
+    def gap(x: float) -> float:
+        return _gap(td, x, slope, t2)[0]
+
+    def a_sq(x: float) -> float:
+        return _gap(td, x, slope, t2)[1]
+
+    roots: list[float] = []
+    cells = [(xs[i], vs[i], xs[i + 1], vs[i + 1], 0) for i in range(n - 2, -1, -1)]
+    a_min_at = 2.0 * slope  # a^2 is smallest at phi = 2 slope (its only extremum here)
+    while cells:
+        x0, (g0, a0), x1, (g1, a1), depth = cells.pop()
+        if a0 <= 0.0 and a1 <= 0.0:
+            continue
+        if a0 <= 0.0 or a1 <= 0.0:  # the edge of eq. 16's region: cut the cell there
+            xb = brentq(a_sq, x0, x1, xtol=1e-15, rtol=1e-15, maxiter=200)
+            vb = _gap(td, xb, slope, t2)
+            cells.append(
+                (xb, vb, x1, (g1, a1), depth) if a1 > 0.0 else (x0, (g0, a0), xb, vb, depth)
+            )
+            continue
+        if x0 < a_min_at < x1 and a_sq(a_min_at) <= 0.0:
+            vm = _gap(td, a_min_at, slope, t2)
+            cells.append((a_min_at, vm, x1, (g1, a1), depth))
+            cells.append((x0, (g0, a0), a_min_at, vm, depth))
+            continue
+        if g0 == 0.0:
+            roots.append(x0)
+        elif g0 * g1 < 0.0:
+            roots.append(brentq(gap, x0, x1, xtol=1e-15, rtol=1e-15, maxiter=200))
+        elif depth < 60 and _may_dip(abs(g0), abs(g1), 0.5 * curv * (x1 - x0) ** 2):
+            xm = 0.5 * (x0 + x1)
+            vm = _gap(td, xm, slope, t2)
+            cells.append((xm, vm, x1, (g1, a1), depth + 1))
+            cells.append((x0, (g0, a0), xm, vm, depth + 1))
+    if vs[-1][0] == 0.0 and vs[-1][1] > 0.0:
+        roots.append(xs[-1])
+    return [r for r in roots if not math.isnan(next_theta_dot_mid(td, r, 0.0, slope))]
+
+
 def _step_length_command(
     step: int,
     theta_dot_mid: float,
@@ -124,24 +217,15 @@ def _step_length_command(
     def f(phi: float) -> float:
         return next_theta_dot_mid(theta_dot_mid, phi, 0.0, slope) - target
 
-    n = p.grid_points
-    grid = [p.phi_min_rad + (p.phi_max_rad - p.phi_min_rad) * i / (n - 1) for i in range(n)]
-    vals = [f(x) for x in grid]
-    roots: list[float] = []
-    for x0, x1, f0, f1 in zip(grid, grid[1:], vals, vals[1:], strict=False):
-        if math.isnan(f0) or math.isnan(f1):
-            continue
-        if f0 == 0.0:
-            roots.append(x0)
-        elif f0 * f1 < 0.0:
-            roots.append(brentq(f, x0, x1, xtol=1e-15, rtol=1e-15, maxiter=200))
-    if vals[-1] == 0.0:
-        roots.append(grid[-1])
+    roots = step_angle_roots(theta_dot_mid, target, slope, p)
     if roots:
         phi = min(roots, key=lambda r: abs(r - phi_ref))
         branch = "the reference branch" if len(roots) > 1 else "the only solution"
         return phi, 0.0, False, f"exact ({branch} of {len(roots)})"
     # No exact solution: come as close as the limits allow.
+    n = p.grid_points
+    grid = [p.phi_min_rad + (p.phi_max_rad - p.phi_min_rad) * i / (n - 1) for i in range(n)]
+    vals = [f(x) for x in grid]
     finite = [(abs(v), x) for x, v in zip(grid, vals, strict=True) if not math.isnan(v)]
     if not finite:
         return p.phi_max_rad, 0.0, True, "saturated: no step angle reaches the next mid-stance"
@@ -331,33 +415,82 @@ def step_angle_array(
     """``dclf_step_command``'s step angle downhill for arrays of walkers: eq. 16 = target (the
     root nearest phi_ref, the same branch rule and limits), and a saturation flag.
 
-    The grid brackets every root; the one nearest phi_ref is narrowed by bisection and finished
-    by Newton steps kept inside its bracket (quadratic convergence to about 1e-15)."""
+    The squared form of eq. 16 (``_gap``) is sampled on the same grid as ``step_angle_roots``; a
+    walker whose sampled gap proves every root bracketed (no cell without a sign change comes
+    within the curvature bound of zero, and eq. 16 is defined on the whole range: slope > 0) gets
+    the bracket nearest phi_ref narrowed by bisection and finished by Newton steps kept inside
+    it (quadratic convergence to about 1e-15); any other walker (rare) is solved by
+    ``step_angle_roots`` itself, so the two never disagree on whether a root exists."""
     n = theta_dot_mid.shape[0]
-    grid = np.linspace(p.phi_min_rad, p.phi_max_rad, p.grid_points)
-    f = next_theta_dot_mid_array(theta_dot_mid[:, None], grid[None, :], 0.0, slope[:, None])
-    f = f - target[:, None]
-    s0, s1 = f[:, :-1], f[:, 1:]
-    bracket = (s0 * s1 <= 0.0) & np.isfinite(s0) & np.isfinite(s1)
+    rows = np.arange(n)
+    lo_lim = max(p.phi_min_rad, -0.5 * math.pi)
+    grid = np.linspace(lo_lim, p.phi_max_rad, p.grid_points)
+    h = grid[1] - grid[0]
+    ch, sh, c2 = np.cos(0.5 * grid), np.sin(0.5 * grid), np.cos(grid) ** 2
+    cs, ss = np.cos(slope)[:, None], np.sin(slope)[:, None]
+    t2 = (target * target)[:, None]
+    c_minus = ch[None, :] * cs + sh[None, :] * ss  # cos(phi/2 - slope)
+    c_plus = ch[None, :] * cs - sh[None, :] * ss  # cos(phi/2 + slope)
+    a2 = (theta_dot_mid * theta_dot_mid)[:, None] + 2.0 * (cs - c_minus)
+    g = a2 * c2[None, :] - 2.0 * (cs - c_plus) - t2
+    g0, g1 = g[:, :-1], g[:, 1:]
+    bracket = g0 * g1 <= 0.0
+    curv = gap_curvature_bound(theta_dot_mid, np.abs(slope), lo_lim, p.phi_max_rad)
+    dips = _may_dip(np.abs(g0), np.abs(g1), (0.5 * curv * h * h)[:, None])
+    hard = (~(slope > 0.0)) | ~(target < 0.0) | np.any(dips & ~bracket, axis=1)
     mid = 0.5 * (grid[:-1] + grid[1:])
     dist = np.where(bracket, np.abs(mid[None, :] - phi_ref[:, None]), np.inf)
     j = np.argmin(dist, axis=1)
-    has = np.isfinite(dist[np.arange(n), j])
+    has = np.isfinite(dist[rows, j])
     lo, hi = grid[j].copy(), grid[j + 1].copy()
-    flo = f[np.arange(n), j]
+    glo = g[rows, j]
+    td, sl, tg = theta_dot_mid, slope, target * target
     for _ in range(bisections):
         m = 0.5 * (lo + hi)
-        fm = next_theta_dot_mid_array(theta_dot_mid, m, 0.0, slope) - target
-        left = np.sign(fm) == np.sign(flo)
+        gm = _gap_array(td, m, sl, tg)
+        left = np.sign(gm) == np.sign(glo)
         lo = np.where(left, m, lo)
-        flo = np.where(left, fm, flo)
+        glo = np.where(left, gm, glo)
         hi = np.where(left, hi, m)
     phi = 0.5 * (lo + hi)
     for _ in range(newton):
-        fm, dfm = next_theta_dot_mid_and_slope_array(theta_dot_mid, phi, slope)
-        phi = np.clip(phi - (fm - target) / dfm, lo, hi)
+        gm, dgm = _gap_and_slope_array(td, phi, sl, tg)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            phi = np.clip(phi - gm / dgm, lo, hi)
     # No root in the limits: the admissible grid angle that comes closest (saturated).
-    absf = np.where(np.isfinite(f), np.abs(f), np.inf)
-    best = grid[np.argmin(absf, axis=1)]
-    phi = np.where(has, phi, best)
-    return phi, ~has
+    miss = np.flatnonzero(~has)
+    if miss.size:
+        f = next_theta_dot_mid_array(
+            theta_dot_mid[miss, None], grid[None, :], 0.0, slope[miss, None]
+        )
+        absf = np.where(np.isfinite(f), np.abs(f - target[miss, None]), np.inf)
+        phi[miss] = grid[np.argmin(absf, axis=1)]
+    sat = ~has
+    for i in np.flatnonzero(hard & np.isfinite(theta_dot_mid)):
+        roots = step_angle_roots(float(td[i]), float(target[i]), float(sl[i]), p)
+        if roots:
+            ref_i = float(phi_ref[i])
+            phi[i] = min(roots, key=lambda r: abs(r - ref_i))
+            sat[i] = False
+        else:
+            sat[i] = True
+    return phi, sat
+
+
+def _gap_array(td: np.ndarray, phi: np.ndarray, slope: np.ndarray, target_sq: np.ndarray):
+    """``_gap``'s first part for arrays."""
+    c0 = np.cos(slope)
+    a2 = td * td + 2.0 * (c0 - np.cos(0.5 * phi - slope))
+    return a2 * np.cos(phi) ** 2 - 2.0 * (c0 - np.cos(0.5 * phi + slope)) - target_sq
+
+
+def _gap_and_slope_array(td: np.ndarray, phi: np.ndarray, slope: np.ndarray, target_sq):
+    """``_gap`` and its derivative in phi for arrays: gap' = A' C + A C' + B' with
+    A' = sin(phi/2 - slope), C' = -sin(2 phi), B' = -sin(phi/2 + slope) (see
+    ``gap_curvature_bound`` for A, B, C)."""
+    c0 = np.cos(slope)
+    a2 = td * td + 2.0 * (c0 - np.cos(0.5 * phi - slope))
+    c2 = np.cos(phi) ** 2
+    gap = a2 * c2 - 2.0 * (c0 - np.cos(0.5 * phi + slope)) - target_sq
+    dgap = np.sin(0.5 * phi - slope) * c2 - a2 * np.sin(2.0 * phi) - np.sin(0.5 * phi + slope)
+    return gap, dgap

@@ -32,7 +32,7 @@ def walk_downhill(
     theta_dot_ref: np.ndarray,
     phi_ref: np.ndarray,
     slope: np.ndarray,
-    lambda_: np.ndarray,
+    lambda_: np.ndarray | float | None,
     steps: int,
     impulse_at_0: np.ndarray | None = None,
     params: DclfParams | None = None,
@@ -41,14 +41,19 @@ def walk_downhill(
     """DCLF walkers on constant slopes with a fixed reference (the paper's push/pull scenarios),
     optionally pushed at mid-stance 0 (theta' -= J cos(slope), as hybrid_sim's hip impulse), and
     with ``impulses[:, k]`` (shape (walkers, steps)) applied at mid-stance k before the law acts
-    (random pushes; a walker pushed out of eq. 9's region falls at that step)."""
+    (random pushes; a walker pushed out of eq. 9's region falls at that step).
+
+    The rate has one source: ``lambda_`` (one per walker or one for all) if given, else
+    ``params.lambda_``; ``params`` gives the step-angle limits and the grid."""
     p = params or DclfParams()
     td = np.asarray(theta_dot_0, dtype=float).copy()
     n = td.shape[0]
     slope = np.broadcast_to(np.asarray(slope, dtype=float), (n,))
     ref = np.broadcast_to(np.asarray(theta_dot_ref, dtype=float), (n,))
     pref = np.broadcast_to(np.asarray(phi_ref, dtype=float), (n,))
-    lam = np.broadcast_to(np.asarray(lambda_, dtype=float), (n,))
+    lam = np.broadcast_to(np.asarray(p.lambda_ if lambda_ is None else lambda_, dtype=float), (n,))
+    if not np.all((lam > 0.0) & (lam < 1.0)):
+        raise ValueError("lambda must be in (0, 1)")
     if impulse_at_0 is not None:
         td = td - np.asarray(impulse_at_0, dtype=float) * np.cos(slope)
     if impulses is not None:

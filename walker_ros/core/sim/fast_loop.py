@@ -13,7 +13,7 @@ to 1e-9), some thousand times faster: this is what ``make bench`` times against 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 from walker_ros.core.control.dclf import (
     DclfParams,
@@ -36,20 +36,25 @@ def walk(
     theta_dot_ref: float,
     phi_ref: float,
     slope: float,
-    lambda_: float,
+    lambda_: float | None,
     steps: int,
     impulse_at_0: float = 0.0,
     params: DclfParams | None = None,
 ) -> FastRun:
-    """The batch scenario of batch.walk_downhill for one walker, in scalar arithmetic."""
-    p = params or DclfParams(lambda_=lambda_)
+    """The batch scenario of batch.walk_downhill for one walker, in scalar arithmetic.
+
+    The rate has one source: ``lambda_`` if given (it replaces ``params.lambda_``), else
+    ``params.lambda_``; the Newton path and the full law both use it."""
+    p = params or DclfParams()
+    if lambda_ is not None:
+        p = replace(p, lambda_=lambda_)
     td = theta_dot_0 - impulse_at_0 * math.cos(slope)
     out: list[float] = [td]
     phis: list[float] = []
     for k in range(steps):
         if not (td < 0.0 and td * td < math.cos(slope)):
             return FastRun(out, phis, True)
-        target = target_velocity(td, theta_dot_ref, lambda_)
+        target = target_velocity(td, theta_dot_ref, p.lambda_)
         phi = newton_step_angle(td, target, slope, phi_ref, p)
         if phi is None:  # far from the reference branch, or saturated: the full law
             phi = dclf_step_command(k, td, theta_dot_ref, slope, phi_ref, p).phi_strike
