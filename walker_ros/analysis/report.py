@@ -150,7 +150,12 @@ def write_report(run: RunData, out: Path, files: dict[str, Path], segments: list
         ("steps walked", "steps_walked"),
         ("lambda", "lambda"),
         ("fell", "fell"),
-        ("steps to converge (|error| < tol after the first disturbance)", "steps_to_converge"),
+        (
+            "steps to converge (|error| < tol, from the last disturbance or the start)",
+            "steps_to_converge",
+        ),
+        ("counted from step", "converged_from_step"),
+        ("convergence", "convergence"),
         ("tolerance", "converge_tolerance"),
         ("distance [leg lengths]", "distance"),
         ("push-off work [M g l]", "push_off_work"),

@@ -25,6 +25,10 @@ from walker_ros.core.sim.random_terrain import TerrainSpec, random_terrain
 from walker_ros.core.sim.scenario import parse_scenario
 
 WALKERS = ("passive", "eq21", "robust")
+# the survival map's start: the paper's slow start (its scenario 2 starts at -0.5 and -0.1), away
+# from every gait, so a slope change at step 1 or 3 meets the start transient and one at step 12
+# its end (from the gait itself a change at any step gives the same run, shifted)
+SURVIVAL_START = -0.1
 LABELS = {
     "passive": "passive walker",
     "eq21": "DCLF, eq. 21 (paper)",
@@ -54,6 +58,9 @@ class SurvivalChunk:
     before: float
     afters: tuple[float, ...]
     steps_after: int = 8  # steps walked past the change
+    # start (mid-stance 0): this velocity, away from the gait, so that a change at an early step
+    # meets the start transient (None: the gait of the first slope, the same at every step)
+    theta_dot_mid_0: float | None = None
 
 
 SURVIVAL_COLUMNS = [
@@ -66,6 +73,7 @@ SURVIVAL_COLUMNS = [
     "fell_at_step",
     "fall_reason",
     "max_push_off",
+    "theta_dot_mid_0",  # the start (nan: the gait of the first slope)
 ]
 
 
@@ -82,12 +90,15 @@ def survival_chunk(c: SurvivalChunk) -> list[tuple]:
                 {"from_step": c.change_step, "slope": after},
             ],
         }
+        if c.theta_dot_mid_0 is not None:
+            data["initial"] = {"theta_dot_mid": c.theta_dot_mid_0}
         res = run_scenario(parse_scenario(as_walker(data, c.walker)))
         fell_at = res.rows[-1].step if res.fell else -1  # the mid-stance before the fall
         push = max((r.push_off for r in res.rows), default=0.0)
+        start = math.nan if c.theta_dot_mid_0 is None else c.theta_dot_mid_0
         rows.append(
             (c.walker, c.lambda_, c.change_step, c.before, after, not res.fell, fell_at,
-             res.fall_reason, push)
+             res.fall_reason, push, start)
         )  # fmt: skip
     return rows
 
@@ -98,15 +109,16 @@ def survival_chunks(
     change_steps: tuple[int, ...],
     walkers: tuple[str, ...] = WALKERS,
     steps_after: int = 8,
+    theta_dot_mid_0: float | None = None,
 ) -> list[SurvivalChunk]:
     """The chunks of a survival map over slopes x slopes (the passive walker once: it has no
-    lambda)."""
+    lambda), every run from ``theta_dot_mid_0`` (None: the gait of its first slope)."""
     out = []
     for w in walkers:
         for lam in lambdas[:1] if w == "passive" else lambdas:
             for s in change_steps:
                 for b in slopes:
-                    out.append(SurvivalChunk(w, lam, s, b, slopes, steps_after))
+                    out.append(SurvivalChunk(w, lam, s, b, slopes, steps_after, theta_dot_mid_0))
     return out
 
 
@@ -275,8 +287,14 @@ def plot_survival(rows: list[tuple], path: Path, lambda_: float, max_change: flo
         fontsize=8.5,
         frameon=False,
     )
+    starts = sorted({r[9] for r in rows if len(r) > 9 and not math.isnan(r[9])})
+    start = (
+        rf", start $\dot\theta_0 = {', '.join(f'{v:g}' for v in starts)}$"
+        if starts
+        else ", start on the gait"
+    )
     fig.suptitle(
-        rf"Single slope change, DCLF $\lambda = {lambda_}$: who walks on "
+        rf"Single slope change, DCLF $\lambda = {lambda_}${start}: who walks on "
         r"($\geq 8$ steps past the change)",
         fontsize=10,
     )
@@ -394,6 +412,18 @@ def terrain_summary(rows: list[tuple]) -> list[tuple]:
     return out
 
 
+def _start_text(rows: list[tuple]) -> str:
+    """How the runs of a survival map start (its ``theta_dot_mid_0`` column)."""
+    starts = sorted({r[9] for r in rows if len(r) > 9 and not math.isnan(r[9])})
+    if not starts:
+        return "Every run starts on the gait of its first slope."
+    txt = ", ".join(f"{v:g}" for v in starts)
+    return (
+        f"Every run starts at mid-stance 0 with theta' = {txt}, away from the gait, so a change "
+        "at an early step meets the start transient."
+    )
+
+
 def report_lines(survival: list[tuple] | None, terrain: list[tuple] | None, paper) -> list:
     """The markdown of the robustness sweeps (walker_sweep's sweep.md, make paper's paper.md)."""
     lines: list[str] = []
@@ -402,7 +432,7 @@ def report_lines(survival: list[tuple] | None, terrain: list[tuple] | None, pape
             "Single slope changes (survival map): changes tried with |change| <= 0.03, falls at "
             "or after the change among them and among the larger changes, runs that fell before "
             "the change (the walker cannot walk the first slope), the largest push-off applied "
-            "(push_off_max = 0.6).",
+            "(push_off_max = 0.6). " + _start_text(survival),
             "",
             "| walker | lambda | change at step | changes in band | falls in band | "
             "falls outside | fell before | max push-off |",
@@ -467,8 +497,9 @@ def report_lines(survival: list[tuple] | None, terrain: list[tuple] | None, pape
 
 def paper_section(out: Path, scenarios: Path, quick: bool = False, say=print) -> list[str]:
     """``make paper``'s robustness section: the survival map (lambda 0.5, change at steps 1, 3
-    and 12, slopes on a 0.005 grid), random terrain (4 terrains of 10,000 steps, sensor noise off
-    and 1e-4 rad) and the energy price; figures and tables in ``out``, markdown returned.
+    and 12 from the start ``SURVIVAL_START``, slopes on a 0.005 grid), random terrain (4
+    terrains of 10,000 steps, sensor noise off and 1e-4 rad) and the energy price; figures and
+    tables in ``out``, markdown returned.
     ``quick``: a coarse, short version (the test of ``make paper``)."""
     import csv
 
@@ -477,7 +508,7 @@ def paper_section(out: Path, scenarios: Path, quick: bool = False, say=print) ->
     out.mkdir(parents=True, exist_ok=True)
     slopes = tuple(round(float(x), 6) for x in np.linspace(-0.03, 0.04, 8 if quick else 15))
     steps = (1, 12) if quick else (1, 3, 12)
-    chunks = survival_chunks(slopes, (0.5,), steps)
+    chunks = survival_chunks(slopes, (0.5,), steps, theta_dot_mid_0=SURVIVAL_START)
     say(f"robustness: survival map, {len(chunks) * len(slopes)} runs")
     survival = [r for part in run_chunks(survival_chunk, chunks) for r in part]
     n_steps, seeds = (300, 2) if quick else (10000, 4)

@@ -76,12 +76,10 @@ def _run(args: argparse.Namespace) -> int:
     except OSError as exc:
         return write_error("walker_sim", str(out), exc)
     s = result.summary
-    conv = s["steps_to_converge"]
     print(
         f"walker_sim: {scn.name}: {s['steps_walked']} steps, "
         f"{'FELL (' + s['fall_reason'] + ')' if s['fell'] else 'no fall'}, "
-        f"converged (|error| < {s['converge_tolerance']}) after "
-        f"{conv if conv is not None else 'never'} steps, CoT {s['cost_of_transport']:.5f}"
+        f"{s['convergence']}, CoT {s['cost_of_transport']:.5f}"
     )
     print(f"walker_sim: wrote {out / 'steps.csv'}, {out / 'summary.json'} and ticks.csv")
     return exit_codes.FELL if result.fell else exit_codes.OK

@@ -66,6 +66,7 @@ def survival_table(args, say) -> list[tuple]:
         grid(args.survival_lambdas),
         tuple(int(x) for x in grid(args.survival_steps)),
         steps_after=args.survival_after,
+        theta_dot_mid_0=args.survival_start,
     )
     say(f"survival map: {len(chunks) * len(slopes)} runs in {len(chunks)} chunks")
     parts = run_chunks(
@@ -92,6 +93,19 @@ def terrain_table(args, say) -> list[tuple]:
         args.scheduler,
         lambda d, n: say(f"  terrain {d}/{n}"),
     )
+
+
+def _start(text: str) -> float | None:
+    """--survival-start: 'gait' or a mid-stance velocity in the admissible range (-1, 0)."""
+    if text.strip().lower() == "gait":
+        return None
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected 'gait' or a number, got {text!r}") from None
+    if not -1.0 < v < 0.0:
+        raise argparse.ArgumentTypeError(f"expected a velocity in (-1, 0), got {text!r}")
+    return v
 
 
 def write_csv(path: Path, header: list[str], rows: list[tuple]) -> None:
@@ -135,6 +149,13 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--survival-lambdas", default="0.2,0.5,0.7")
     p.add_argument("--survival-steps", default="1,3,12", help="steps at which the slope changes")
     p.add_argument("--survival-after", type=int, default=8, help="steps walked past the change")
+    p.add_argument(
+        "--survival-start",
+        type=_start,
+        default=robustness.SURVIVAL_START,
+        help="theta' at mid-stance 0 of every run, or 'gait' (the gait of the first slope); "
+        f"default {robustness.SURVIVAL_START}, away from the gait",
+    )
     p.add_argument("--terrain-seeds", type=int, default=20, help="random terrains per noise level")
     p.add_argument("--terrain-steps", type=int, default=10000, help="steps of each (the cap)")
     p.add_argument("--terrain-noise", default="0,0.0001", help="sensor noise std levels (rad)")

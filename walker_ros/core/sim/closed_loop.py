@@ -317,16 +317,58 @@ def run_scenario(
 
 
 def steps_to_converge_measured(rows: list[StepRecord], tol: float) -> int | None:
-    """First step after which |theta'_k - ref| stays below ``tol`` (None if never)."""
+    """First step after which |theta'_k - ref| stays below ``tol`` (None if never): an absolute
+    step index (``convergence`` counts it from the last disturbance)."""
     last_bad = None
     for r in rows:
-        if abs(r.theta_dot_mid - r.theta_dot_ref) >= tol:
+        if not abs(r.theta_dot_mid - r.theta_dot_ref) < tol:  # nan counts as not converged
             last_bad = r.step
     if last_bad is None:
-        return 0
+        return rows[0].step if rows else 0
     if last_bad == rows[-1].step:
         return None
     return last_bad + 1
+
+
+def disturbances_walked(rows: list[StepRecord]) -> list[tuple[int, str]]:
+    """(mid-stance, kind) of every disturbance a run met: a hip impulse at or after mid-stance k
+    ("push" > 0, "pull" < 0) and the first mid-stance on a new slope ("slope change"), from the
+    rows themselves (so scheduled pushes, pushes sent to a running stack and terrain all count)."""
+    out: list[tuple[int, str]] = []
+    prev: StepRecord | None = None
+    for r in rows:
+        if r.impulse != 0.0:
+            out.append((r.step, "push" if r.impulse > 0.0 else "pull"))
+        elif prev is not None and r.slope_true != prev.slope_true:
+            if not (math.isnan(r.slope_true) or math.isnan(prev.slope_true)):
+                out.append((r.step, "slope change"))
+        prev = r
+    return out
+
+
+def convergence(rows: list[StepRecord], tol: float) -> dict:
+    """Steps to converge counted from the last disturbance (``disturbances_walked``) or, with
+    none, from the start: ``steps_to_converge`` = (first step after which |error| < ``tol``
+    stays) - (the disturbance's step), None if the error never stays below ``tol``; with the
+    step and kind counted from, the steps walked since, and the result as a sentence."""
+    events = disturbances_walked(rows)
+    start, kind = events[-1] if events else (rows[0].step if rows else 0, "start")
+    after = [r for r in rows if r.step >= start]
+    first_ok = steps_to_converge_measured(after, tol) if after else None
+    conv = None if first_ok is None else first_ok - start
+    observed = (after[-1].step - start) if after else 0
+    what = f"the start (step {start})" if kind == "start" else f"the {kind} at step {start}"
+    if conv is None:
+        text = f"did not converge to |error| < {tol:g} within {observed} steps of {what}"
+    else:
+        text = f"converged to |error| < {tol:g} {conv} steps after {what}"
+    return {
+        "steps_to_converge": conv,
+        "converged_from_step": start,
+        "converged_from": kind,
+        "steps_observed_after": observed,
+        "convergence": text,
+    }
 
 
 def summarize(
@@ -336,9 +378,7 @@ def summarize(
     distance = sum(r.step_length for r in done)
     w_push = sum(r.push_off_work for r in done)
     w_hip = sum(r.hip_work for r in done)
-    first_dist = min((d.step for d in scn.disturbances), default=0)
-    after = [r for r in rows if r.step >= first_dist]
-    conv = steps_to_converge_measured(after, cfg.converge_tolerance) if after else None
+    conv = convergence(rows, cfg.converge_tolerance)
     return {
         "scenario": scn.name,
         "control": scn.control,
@@ -346,9 +386,12 @@ def summarize(
         "steps_walked": len(done),
         "fell": fell,
         "fall_reason": fall_reason,
-        "steps_to_converge": conv,
+        "steps_to_converge": conv["steps_to_converge"],
         "converge_tolerance": cfg.converge_tolerance,
-        "converged_from_step": first_dist,
+        "converged_from_step": conv["converged_from_step"],
+        "converged_from": conv["converged_from"],
+        "steps_observed_after": conv["steps_observed_after"],
+        "convergence": conv["convergence"],
         "distance": distance,
         "push_off_work": w_push,
         "hip_work": w_hip,
