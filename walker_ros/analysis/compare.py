@@ -19,8 +19,10 @@ KEYS = [
     ("steps to converge", "steps_to_converge"),
     ("distance [leg lengths]", "distance"),
     ("push-off work [M g l]", "push_off_work"),
-    ("hip work [m g l]", "hip_work"),
-    ("cost of transport", "cost_of_transport"),
+    ("hip work, positive [m g l]", "hip_work_positive"),
+    ("hip work, absolute [m g l]", "hip_work"),
+    ("cost of transport (positive work)", "cost_of_transport"),
+    ("cost of transport (absolute work)", "cot_abs"),
     ("saturated steps", "saturated_steps"),
 ]
 

@@ -235,15 +235,19 @@ def energy_figure(run: RunData, out: Path, foot_mass_ratio: float = 0.01) -> tup
     k = _col(run, "step")
     fig, (a, b) = style.figure("one", 1.2, 2, 1)
     push = _col(run, "push_off_work")
-    hip = foot_mass_ratio * _col(run, "hip_work")
+    hip = foot_mass_ratio * _col(run, "hip_work_positive")
+    hip_abs = foot_mass_ratio * _col(run, "hip_work")
     handles, labels = [], []
     if np.any(push > 0):
         a.bar(k - 0.2, push, width=0.4, color=style.C["push_off"])
         handles.append(matplotlib.patches.Patch(color=style.C["push_off"]))
         labels.append(r"push-off $P_k^2/2$")
+    a.bar(k + 0.2, hip_abs, width=0.4, facecolor="none", edgecolor=style.C["hip"], lw=0.6)
     a.bar(k + 0.2, hip, width=0.4, color=style.C["hip"])
     handles.append(matplotlib.patches.Patch(color=style.C["hip"]))
-    labels.append(rf"hip work $\times\, m/M = {foot_mass_ratio:g}$")
+    labels.append(rf"hip work, positive $\times\, m/M = {foot_mass_ratio:g}$")
+    handles.append(matplotlib.patches.Patch(facecolor="none", edgecolor=style.C["hip"]))
+    labels.append("hip work, absolute")
     a.set_xlabel(style.label("k", "none", "step"))
     a.set_ylabel(style.label("W", "work", "work per step"))
     style.legend_above(fig, 2, handles, labels, title=run.name.replace("_", " "))
@@ -257,7 +261,9 @@ def energy_figure(run: RunData, out: Path, foot_mass_ratio: float = 0.01) -> tup
 
 
 def cost_by_segment(run: RunData, foot_mass_ratio: float = 0.01) -> list[dict]:
-    """Cost of transport per stretch of constant slope."""
+    """Cost of transport per stretch of constant slope: with the positive hip work (the
+    literature's CoT, ``cot_positive`` = ``cost_of_transport``) and with the absolute
+    (``cot_abs``)."""
     segs: list[dict] = []
     for r in run.rows:
         if math.isnan(r.step_length):
@@ -270,7 +276,8 @@ def cost_by_segment(run: RunData, foot_mass_ratio: float = 0.01) -> list[dict]:
                     "steps": 0,
                     "distance": 0.0,
                     "push_off_work": 0.0,
-                    "hip_work": 0.0,
+                    "hip_work": 0.0,  # absolute
+                    "hip_work_positive": 0.0,
                 }
             )
         s = segs[-1]
@@ -278,9 +285,14 @@ def cost_by_segment(run: RunData, foot_mass_ratio: float = 0.01) -> list[dict]:
         s["distance"] += r.step_length
         s["push_off_work"] += r.push_off_work
         s["hip_work"] += r.hip_work
+        s["hip_work_positive"] += r.hip_work_positive
     for s in segs:
-        w = s["push_off_work"] + foot_mass_ratio * s["hip_work"]
-        s["cost_of_transport"] = w / s["distance"] if s["distance"] > 0 else math.nan
+        d = s["distance"]
+        w_pos = s["push_off_work"] + foot_mass_ratio * s["hip_work_positive"]
+        w_abs = s["push_off_work"] + foot_mass_ratio * s["hip_work"]
+        s["cot_positive"] = w_pos / d if d > 0 else math.nan
+        s["cot_abs"] = w_abs / d if d > 0 else math.nan
+        s["cost_of_transport"] = s["cot_positive"]
     return segs
 
 

@@ -49,7 +49,8 @@ def actuator_table(run: RunData) -> tuple[dict, list[dict]]:
                 "step": a.step,
                 "peak_torque_N_m": float(abs(ticks.tau[sel]).max()) * units["torque_N_m"],
                 "peak_power_W": float(abs(power[sel]).max()) * units["power_W"],
-                "hip_work_J": a.hip_work * units["work_J"],
+                "hip_work_J": a.hip_work * units["work_J"],  # absolute
+                "hip_work_positive_J": a.hip_work_positive * units["work_J"],
             }
         )
     return units, rows
@@ -158,9 +159,12 @@ def write_report(run: RunData, out: Path, files: dict[str, Path], segments: list
         ("convergence", "convergence"),
         ("tolerance", "converge_tolerance"),
         ("distance [leg lengths]", "distance"),
-        ("push-off work [M g l]", "push_off_work"),
-        ("hip work [m g l]", "hip_work"),
-        ("cost of transport", "cost_of_transport"),
+        ("push-off work [M g l] (never negative)", "push_off_work"),
+        ("hip work, positive W+ [m g l]", "hip_work_positive"),
+        ("hip work, negative W- [m g l]", "hip_work_negative"),
+        ("hip work, absolute |W| [m g l]", "hip_work_abs"),
+        ("cost of transport (positive work: W+ / (M g d))", "cot_positive"),
+        ("cost of transport with the absolute hip work", "cot_abs"),
         ("saturated steps", "saturated_steps"),
         ("least swing-foot clearance ahead [leg lengths]", "min_foot_clearance"),
         (
@@ -209,13 +213,14 @@ def write_report(run: RunData, out: Path, files: dict[str, Path], segments: list
             "",
             "Cost of transport per stretch of constant slope:",
             "",
-            "| slope [rad] | from step | steps | distance | CoT |",
-            "| --- | --- | --- | --- | --- |",
+            "| slope [rad] | from step | steps | distance | CoT (positive work) | "
+            "CoT (absolute work) |",
+            "| --- | --- | --- | --- | --- | --- |",
         ]
         for g in segments:
             lines.append(
                 f"| {g['slope']:.4f} | {g['first_step']} | {g['steps']} | "
-                f"{g['distance']:.3f} | {_fmt(g['cost_of_transport'])} |"
+                f"{g['distance']:.3f} | {_fmt(g['cot_positive'])} | {_fmt(g['cot_abs'])} |"
             )
     units, per_step = actuator_table(run)
     if per_step:
@@ -230,15 +235,17 @@ def write_report(run: RunData, out: Path, files: dict[str, Path], segments: list
             f"{units['work_J']:.4g} J (push-off work: M g l = {units['push_off_work_J']:.4g} J). "
             f"Peak hip torque of the run: {peak['peak_torque_N_m']:.3g} N m (step "
             f"{peak['step']}); total hip work {s.get('hip_work', math.nan) * units['work_J']:.4g}"
-            " J.",
+            f" J absolute, {s.get('hip_work_positive', math.nan) * units['work_J']:.4g} J "
+            "positive.",
             "",
-            "| step | peak hip torque [N m] | peak hip power [W] | hip work [J] |",
-            "| --- | --- | --- | --- |",
+            "| step | peak hip torque [N m] | peak hip power [W] | hip work, absolute [J] | "
+            "hip work, positive [J] |",
+            "| --- | --- | --- | --- | --- |",
         ]
         for r in per_step:
             lines.append(
                 f"| {r['step']} | {r['peak_torque_N_m']:.3f} | {r['peak_power_W']:.3f} | "
-                f"{r['hip_work_J']:.4f} |"
+                f"{r['hip_work_J']:.4f} | {r['hip_work_positive_J']:.4f} |"
             )
     lines.append("")
     for key, title in [

@@ -144,15 +144,19 @@ TERRAIN_COLUMNS = [
     "robust_distance",
     "robust_push_off_work",
     "robust_push_off_work_planned",
-    "robust_hip_work",
+    "robust_hip_work",  # absolute
+    "robust_hip_work_positive",
+    "robust_cot_abs",  # the default walker's CoT with the absolute hip work
 ]
 
 
 def _cot_over(res: RunResult, steps: int, foot_mass_ratio: float) -> float:
-    """Cost of transport over the first ``steps`` steps of a run (as ``summarize`` computes it)."""
+    """Cost of transport over the first ``steps`` steps of a run (as ``summarize`` computes
+    ``cost_of_transport``: positive work)."""
     done = [r for r in res.rows if r.step < steps and math.isfinite(r.step_length)]
     dist = sum(r.step_length for r in done)
-    work = sum(r.push_off_work for r in done) + foot_mass_ratio * sum(r.hip_work for r in done)
+    hip = sum(r.hip_work_positive for r in done)  # positive work: the literature's CoT
+    work = sum(r.push_off_work for r in done) + foot_mass_ratio * hip
     return work / dist if dist > 0 else math.nan
 
 
@@ -179,6 +183,8 @@ def terrain_chunk(c: TerrainChunk) -> tuple:
         # what the mid-stance commands would have spent: P^2/2 of the planned push-offs
         sum(0.5 * r.push_off_planned**2 for r in rob.rows if math.isfinite(r.step_length)),
         rob.summary["hip_work"],
+        rob.summary["hip_work_positive"],
+        rob.summary["cot_abs"],
     ]
     return tuple(out)
 
@@ -468,13 +474,15 @@ def report_lines(survival: list[tuple] | None, terrain: list[tuple] | None, pape
             dist = sum(r[col["robust_distance"]] for r in clean)
             w_push = sum(r[col["robust_push_off_work"]] for r in clean)
             w_plan = sum(r[col["robust_push_off_work_planned"]] for r in clean)
-            w_hip = 0.01 * sum(r[col["robust_hip_work"]] for r in clean)
+            w_hip = 0.01 * sum(r[col["robust_hip_work_positive"]] for r in clean)
+            w_hip_abs = 0.01 * sum(r[col["robust_hip_work"]] for r in clean)
             lines += [
                 "",
                 f"Cost of transport on random terrain (noise off): over the stretch both DCLF "
                 f"walkers walked (mean {n_common:.1f} steps) eq. 21 {a:.4f}, default {b:.4f}; the "
                 f"default over its whole walk {full:.4f}, of which push-offs "
-                f"{w_push / dist:.4f} and the hip (m/M = 0.01) {w_hip / dist:.4f}. The push-offs "
+                f"{w_push / dist:.4f} and the hip's positive work (m/M = 0.01) "
+                f"{w_hip / dist:.4f} (its absolute work {w_hip_abs / dist:.4f}). The push-offs "
                 f"chosen at contact changed the push-off work by {(w_push - w_plan) / dist:+.4f} "
                 f"per unit distance against what the mid-stance commands had planned "
                 f"({100 * (w_push - w_plan) / w_plan:+.1f} %).",

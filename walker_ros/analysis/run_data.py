@@ -266,6 +266,13 @@ def _load_bag(path: Path, progress: Callable[[str], None] | None) -> RunData:
     rate = float(sim_p.get("control_rate_hz", 200.0))  # type: ignore[arg-type]
     lam = float(dclf_p.get("lambda", scn.lambda_ if scn else math.nan))  # type: ignore[arg-type]
     rows = rows_from_messages(by_topic)
+    si = SiJoints.of_robot(
+        float(sim_p.get("leg_length_m", 1.0)),  # type: ignore[arg-type]
+        float(sim_p.get("gravity_m_s2", 9.81)),  # type: ignore[arg-type]
+        float(sim_p.get("foot_mass_kg", 0.01)),  # type: ignore[arg-type]
+    )
+    ticks = _ticks_from_joint_states(js_rows, rate, si)
+    hip_work_parts_from_ticks(rows, ticks)
     changes = _lambda_per_step(rows, lambda_log, lam, warnings)
     fell = any(r.fell for r in rows)
     reason = next((r.fall_reason for r in rows if r.fell), "")
@@ -282,12 +289,6 @@ def _load_bag(path: Path, progress: Callable[[str], None] | None) -> RunData:
     if any(r.late_ticks for r in rows):
         summary["late_ticks"] = sum(r.late_ticks for r in rows)
         summary["late_ticks_per_step"] = {r.step: r.late_ticks for r in rows if r.late_ticks}
-    si = SiJoints.of_robot(
-        float(sim_p.get("leg_length_m", 1.0)),  # type: ignore[arg-type]
-        float(sim_p.get("gravity_m_s2", 9.81)),  # type: ignore[arg-type]
-        float(sim_p.get("foot_mass_kg", 0.01)),  # type: ignore[arg-type]
-    )
-    ticks = _ticks_from_joint_states(js_rows, rate, si)
     disturbances = [
         DisturbanceRecord(
             int(m.request_id), m.status, m.reason, m.impulse, bool(m.at_step), m.step, m.time
@@ -339,6 +340,23 @@ def _lambda_per_step(
                     f"recorded parameter is {r.dclf_lambda:g}"
                 )
     return changes
+
+
+def hip_work_parts_from_ticks(rows: list[StepRecord], ticks: Ticks) -> None:
+    """Fill each row's ``hip_work_positive`` / ``hip_work_negative`` (the MidStance message
+    carries only the absolute work) from the recorded ticks: the work of tick n is
+    -tau_n (phi_{n+1} - phi_n) (energy.py), counted in the step (mid-stance k to k + 1) in which
+    the tick starts; at tick resolution (the simulator splits it by sub-step)."""
+    if len(ticks.time) < 2 or not rows:
+        return
+    work = -ticks.tau[:-1] * np.diff(ticks.phi)
+    start = ticks.time[:-1]
+    times = [r.time for r in rows] + [math.inf]
+    for i, r in enumerate(rows):
+        w = work[(start >= times[i]) & (start < times[i + 1])]
+        r.hip_work_positive = float(w[w > 0.0].sum())
+        r.hip_work_negative = float(w[w < 0.0].sum())
+        r.hip_work_abs = r.hip_work
 
 
 def _joint_state_row(data: bytes) -> tuple | None:

@@ -1,13 +1,22 @@
-"""Energy bookkeeping: hip work, push-off work and cost of transport.
+"""Energy bookkeeping: actuator work (positive, negative, absolute) and cost of transport.
 
 Units: push-off work in M g l (the push-off impulse P, in M sqrt(g l), acts along the trailing
-leg, perpendicular to the hip velocity, so it does work P^2/2); hip work in m g l (the hip torque
-moves the swing leg, whose foot mass m is infinitesimal in the model). The cost of transport counts
-positive actuator work per weight and distance: (push_off_work + foot_mass_ratio * hip_work) /
-distance, with distance in leg lengths.
+leg, perpendicular to the hip velocity, so it does work P^2/2 >= 0: the push-off never does
+negative work); hip work in m g l (the hip torque moves the swing leg, whose foot mass m is
+infinitesimal in the model). The hip's power is -tau phi' (eq. 4: tau enters phi'' with a minus
+sign), so over a step the hip does positive work W+ = integral of max(-tau phi', 0) dt and
+negative work W- = integral of min(-tau phi', 0) dt (<= 0, braking the swing leg); the absolute
+work |W| = W+ - W- is what an actuator that cannot regenerate pays.
+
+Cost of transport, as the locomotion literature defines it: positive mechanical work per weight
+and distance, CoT = W+ / (M g d) (e.g. Collins, Ruina, Tedrake, Wisse 2005, "mechanical cost of
+transport"), here (push_off_work + foot_mass_ratio * hip_work_positive) / distance with distance
+in leg lengths; the same with the absolute work is the second column (``cot_abs``).
 """
 
 from __future__ import annotations
+
+import numpy as np
 
 
 def push_off_work(push_off: float) -> float:
@@ -15,13 +24,27 @@ def push_off_work(push_off: float) -> float:
 
 
 def hip_work_tick(tau: float, phi_start: float, phi_end: float) -> float:
-    """|Work| of a torque held over a tick: hip power is -tau phi', so W = -tau (phi1 - phi0)."""
+    """|Net work| of a torque held over a tick: hip power is -tau phi', so
+    W = -tau (phi1 - phi0)."""
     return abs(tau * (phi_end - phi_start))
+
+
+def hip_work_parts(tau: float, phi_start: float, phis: np.ndarray | None) -> tuple[float, float]:
+    """(W+, W-) of a torque ``tau`` held while phi goes from ``phi_start`` through the sub-step
+    samples ``phis``: each sub-step's work -tau (phi_{i+1} - phi_i) is counted in W+ when
+    positive and in W- (<= 0) when negative. The torque is constant, so the split is exact
+    wherever phi' keeps its sign over a sub-step (it changes sign twice a step)."""
+    if phis is None or len(phis) == 0 or tau == 0.0:
+        return 0.0, 0.0
+    w = -tau * np.diff(np.concatenate(([phi_start], phis)))
+    return float(w[w > 0.0].sum()), float(w[w < 0.0].sum())
 
 
 def cost_of_transport(
     push_off_work_total: float, hip_work_total: float, distance: float, foot_mass_ratio: float
 ) -> float:
+    """(push-off work + m/M hip work) / distance; with the positive hip work this is the
+    literature's CoT (``cot_positive``), with the absolute hip work ``cot_abs``."""
     if distance <= 0.0:
         return float("nan")
     return (push_off_work_total + foot_mass_ratio * hip_work_total) / distance

@@ -113,6 +113,11 @@ class StepRecord:
     late_ticks: int = (
         0  # realtime stack: ticks of step k whose torque answer was late (0 in process)
     )
+    # hip work of the step split by sign (energy.py): ``hip_work`` above is the absolute work
+    # |W| = W+ - W- (the name older files and readers know), ``hip_work_abs`` the same by name
+    hip_work_positive: float = 0.0
+    hip_work_negative: float = 0.0  # <= 0
+    hip_work_abs: float = 0.0
 
 
 CSV_COLUMNS = list(StepRecord.__dataclass_fields__)
@@ -216,7 +221,9 @@ def run_scenario(
                 if on_mid_stance is not None:
                     on_mid_stance(ev)
                 if rows:
-                    rows[-1].hip_work = out.hip_work_last_step
+                    rows[-1].hip_work = rows[-1].hip_work_abs = out.hip_work_last_step
+                    rows[-1].hip_work_positive = out.hip_work_positive_last_step
+                    rows[-1].hip_work_negative = out.hip_work_negative_last_step
                 ref: GaitReference = supervisor.update(
                     ev.step, meas.theta_dot, estimator.estimate.slope_rad, last_phi
                 )
@@ -378,6 +385,9 @@ def summarize(
     distance = sum(r.step_length for r in done)
     w_push = sum(r.push_off_work for r in done)
     w_hip = sum(r.hip_work for r in done)
+    w_hip_pos = sum(r.hip_work_positive for r in done)
+    w_hip_neg = sum(r.hip_work_negative for r in done)
+    ratio = cfg.foot_mass_ratio
     conv = convergence(rows, cfg.converge_tolerance)
     return {
         "scenario": scn.name,
@@ -393,10 +403,21 @@ def summarize(
         "steps_observed_after": conv["steps_observed_after"],
         "convergence": conv["convergence"],
         "distance": distance,
+        # actuator work (energy.py): push-off P^2/2 is never negative; the hip's by sign
         "push_off_work": w_push,
-        "hip_work": w_hip,
-        "foot_mass_ratio": cfg.foot_mass_ratio,
-        "cost_of_transport": cost_of_transport(w_push, w_hip, distance, cfg.foot_mass_ratio),
+        "push_off_work_positive": w_push,
+        "push_off_work_negative": 0.0,
+        "push_off_work_abs": w_push,
+        "hip_work": w_hip,  # absolute (the older name)
+        "hip_work_abs": w_hip,
+        "hip_work_positive": w_hip_pos,
+        "hip_work_negative": w_hip_neg,
+        "foot_mass_ratio": ratio,
+        # positive mechanical work per weight and distance (the literature's CoT) ...
+        "cost_of_transport": cost_of_transport(w_push, w_hip_pos, distance, ratio),
+        "cot_positive": cost_of_transport(w_push, w_hip_pos, distance, ratio),
+        # ... and the same with the absolute work
+        "cot_abs": cost_of_transport(w_push, w_hip, distance, ratio),
         "saturated_steps": sum(1 for r in done if r.saturated),
         "min_foot_clearance": min(
             (r.min_foot_clearance for r in done if not math.isnan(r.min_foot_clearance)),

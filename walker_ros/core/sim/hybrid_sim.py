@@ -16,7 +16,7 @@ from enum import Enum
 import numpy as np
 
 from walker_ros.core.dynamics import guards
-from walker_ros.core.dynamics.energy import hip_work_tick
+from walker_ros.core.dynamics.energy import hip_work_parts
 from walker_ros.core.dynamics.guards import Event, admissibility_margin, watch
 from walker_ros.core.dynamics.impact import heel_strike, hip_impulse
 from walker_ros.core.dynamics.integrator import DEFAULT_MAX_SUBSTEP, integrate
@@ -117,7 +117,11 @@ class WalkerSimulator:
     # sub-step traces of the swing so far this step, with the time each segment started
     _swing_traces: list[tuple[float, np.ndarray]] = field(default_factory=list)
     hip_work_step: float = 0.0  # |hip work| since the last mid-stance (m g l), see energy.py
-    last_step_hip_work: float = 0.0  # hip work of the step that ended at the last mid-stance
+    last_step_hip_work: float = 0.0  # |hip work| of the step that ended at the last mid-stance
+    hip_work_positive_step: float = 0.0  # its positive part W+ (>= 0) since the last mid-stance
+    hip_work_negative_step: float = 0.0  # its negative part W- (<= 0)
+    last_step_hip_work_positive: float = 0.0  # W+ of the step that ended at the last mid-stance
+    last_step_hip_work_negative: float = 0.0  # W- of that step
     _events_cache: tuple | None = field(default=None, repr=False, compare=False)
     pause_at_contact: bool = False
     _torque_ended_until: float = -math.inf  # after a paused impact: zero torque up to this time
@@ -162,6 +166,8 @@ class WalkerSimulator:
         self._swing_traces = []
         self.hip_work_step = 0.0
         self.last_step_hip_work = 0.0
+        self.hip_work_positive_step = self.hip_work_negative_step = 0.0
+        self.last_step_hip_work_positive = self.last_step_hip_work_negative = 0.0
         self._events_cache = None
         self._torque_ended_until = -math.inf
 
@@ -215,7 +221,12 @@ class WalkerSimulator:
             trace = res.trace
             if self.phase is Phase.TO_STRIKE and trace is not None and len(trace):
                 self._swing_traces.append((self.time, trace))
-            self.hip_work_step += hip_work_tick(tau, self.state.phi, res.state.phi)
+            if tau != 0.0:  # hip power -tau phi' over each sub-step (energy.py)
+                phis = np.append(trace[:, 3] if trace is not None else [], res.state.phi)
+                w_pos, w_neg = hip_work_parts(tau, self.state.phi, phis)
+                self.hip_work_positive_step += w_pos
+                self.hip_work_negative_step += w_neg
+                self.hip_work_step += w_pos - w_neg
             self.state = res.state
             if res.event is None:
                 self.time = seg_end
@@ -324,7 +335,9 @@ class WalkerSimulator:
     def _mid_stance_reached(self) -> list[SimEvent]:
         self.phase = Phase.TO_STRIKE
         self.last_step_hip_work = self.hip_work_step
-        self.hip_work_step = 0.0
+        self.last_step_hip_work_positive = self.hip_work_positive_step
+        self.last_step_hip_work_negative = self.hip_work_negative_step
+        self.hip_work_step = self.hip_work_positive_step = self.hip_work_negative_step = 0.0
         impulse = self.pending_step_impulses.pop(self.step, 0.0)
         out: list[SimEvent] = []
         if impulse != 0.0:

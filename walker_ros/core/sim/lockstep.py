@@ -118,6 +118,8 @@ class MidStanceOut:
     hip_work_last_step: float  # |hip work| of the step that ended here (m g l)
     late_ticks_last_step: int = 0  # realtime: ticks since the previous mid-stance whose torque
     # answer had not come by the tick's end: the plan's torque applied
+    hip_work_positive_last_step: float = 0.0  # W+ of that step (m g l, energy.py)
+    hip_work_negative_last_step: float = 0.0  # W- (<= 0) of that step
 
 
 @dataclass(frozen=True)
@@ -371,7 +373,14 @@ class SimProtocol:
     def _mid_stance(self, rep: MidStanceReport) -> None:
         sim = self.runner.sim
         self.emit(
-            MidStanceOut(rep, self.runner.next_tick, sim.last_step_hip_work, self.late_ticks_step)
+            MidStanceOut(
+                rep,
+                self.runner.next_tick,
+                sim.last_step_hip_work,
+                self.late_ticks_step,
+                sim.last_step_hip_work_positive,
+                sim.last_step_hip_work_negative,
+            )
         )
         self.late_ticks_step = 0
         self.rt_mid = (rep.event.step, rep.event.time, rep.measured)
