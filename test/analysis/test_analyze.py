@@ -63,6 +63,10 @@ def test_bag_and_walker_sim_give_the_same_table(runs):
     for ra, rb in zip(a, b, strict=True):
         for key in ra:
             x, y = ra[key], rb[key]
+            if key in ("hip_work_positive", "hip_work_negative"):
+                # the MidStance message carries only the absolute hip work (run_data.py)
+                assert x == "nan" and float(y) == float(y), key
+                continue
             try:
                 fx, fy = float(x), float(y)
             except ValueError:
@@ -145,14 +149,15 @@ def test_report_gives_the_hip_actuator_in_physical_units(runs):
     table = [
         line.strip("|").split("|")
         for line in report.splitlines()
-        if line.startswith("| ") and line.count("|") == 5 and line[2].isdigit()
+        if line.startswith("| ") and line.count("|") == 6 and line[2].isdigit()
     ]
     ticks = np.loadtxt(runs / "sim" / "ticks.csv", delimiter=",", skiprows=1)
     steps = rows(runs / "sim")
     assert len(table) == STEPS
     unit = 0.1 * 9.81
     for cells, a, b in zip(table, steps, steps[1:], strict=False):
-        k, peak, _power, work = (float(c) for c in cells)
+        k, peak, _power, work, work_positive = (float(c) for c in cells)
+        assert work_positive == pytest.approx(float(a["hip_work_positive"]) * unit, abs=1e-4)
         assert k == int(a["step"])
         sel = (ticks[:, 1] >= float(a["time"])) & (ticks[:, 1] < float(b["time"]))
         assert peak == pytest.approx(np.abs(ticks[sel, 6]).max() * unit, abs=1e-3)

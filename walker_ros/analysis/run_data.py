@@ -272,7 +272,7 @@ def _load_bag(path: Path, progress: Callable[[str], None] | None) -> RunData:
         float(sim_p.get("foot_mass_kg", 0.01)),  # type: ignore[arg-type]
     )
     ticks = _ticks_from_joint_states(js_rows, rate, si)
-    hip_work_parts_from_ticks(rows, ticks)
+    hip_work_parts_unknown(rows)
     changes = _lambda_per_step(rows, lambda_log, lam, warnings)
     fell = any(r.fell for r in rows)
     reason = next((r.fall_reason for r in rows if r.fell), "")
@@ -342,21 +342,15 @@ def _lambda_per_step(
     return changes
 
 
-def hip_work_parts_from_ticks(rows: list[StepRecord], ticks: Ticks) -> None:
-    """Fill each row's ``hip_work_positive`` / ``hip_work_negative`` (the MidStance message
-    carries only the absolute work) from the recorded ticks: the work of tick n is
-    -tau_n (phi_{n+1} - phi_n) (energy.py), counted in the step (mid-stance k to k + 1) in which
-    the tick starts; at tick resolution (the simulator splits it by sub-step)."""
-    if len(ticks.time) < 2 or not rows:
-        return
-    work = -ticks.tau[:-1] * np.diff(ticks.phi)
-    start = ticks.time[:-1]
-    times = [r.time for r in rows] + [math.inf]
-    for i, r in enumerate(rows):
-        w = work[(start >= times[i]) & (start < times[i + 1])]
-        r.hip_work_positive = float(w[w > 0.0].sum())
-        r.hip_work_negative = float(w[w < 0.0].sum())
+def hip_work_parts_unknown(rows: list[StepRecord]) -> None:
+    """A bag's rows: the MidStance message carries only the absolute hip work of each step
+    (``hip_work``), not its positive and negative parts, so those are nan (and so is the
+    summary's positive-work cost of transport); ``cot_abs`` is known. The recorded ticks could
+    give the split only at tick resolution, which differs from the simulator's sub-step split
+    at every tick that holds a strike or a mid-stance."""
+    for r in rows:
         r.hip_work_abs = r.hip_work
+        r.hip_work_positive = r.hip_work_negative = math.nan
 
 
 def _joint_state_row(data: bytes) -> tuple | None:

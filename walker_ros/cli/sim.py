@@ -22,6 +22,13 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--lambda", dest="lambda_", type=float, help="override the DCLF rate lambda")
     p.add_argument("--steps", type=int, help="override the number of steps")
     p.add_argument("--passive", action="store_true", help="no control: the passive walker")
+    p.add_argument(
+        "--sensor-noise",
+        type=float,
+        metavar="RAD",
+        help="joint-angle noise std in rad (rate noise 10x), 0 .. 0.1; overrides the scenario's",
+    )
+    p.add_argument("--seed", type=int, metavar="N", help="seed of the sensor noise")
     p.add_argument("--quiet", action="store_true", help="no progress output")
     args = p.parse_args(argv)
     try:
@@ -51,7 +58,7 @@ def _run(args: argparse.Namespace) -> int:
         raw = read_scenario_bytes(args.scenario)
         data = scenario_data(raw, f"scenario file {args.scenario}")
         scn = parse_scenario(data, Path(args.scenario).stem).with_overrides(
-            args.lambda_, args.steps, args.passive
+            args.lambda_, args.steps, args.passive, args.sensor_noise, args.seed
         )
     except ScenarioError as exc:
         print(f"walker_sim: {exc}", file=sys.stderr)
@@ -70,6 +77,12 @@ def _run(args: argparse.Namespace) -> int:
     text = raw.decode("utf-8")
     if args.steps is not None or args.lambda_ is not None or args.passive:
         data["steps"], data["lambda"], data["control"] = scn.steps, scn.lambda_, scn.control
+        text = yaml.safe_dump(data, sort_keys=False)
+    if args.sensor_noise is not None or args.seed is not None:
+        if scn.sensor_noise_std_rad is not None:
+            data["sensor_noise_std_rad"] = scn.sensor_noise_std_rad
+        if scn.sensor_noise_seed is not None:
+            data["sensor_noise_seed"] = scn.sensor_noise_seed
         text = yaml.safe_dump(data, sort_keys=False)
     try:
         write_run(result, out, ticks, text)

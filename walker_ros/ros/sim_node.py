@@ -94,7 +94,14 @@ class SimNode(WalkerNode):
             gravity_m_s2=p["gravity_m_s2"],
         )
         runner = SimRunner(
-            initial_simulator(scn, cfg), SensorModel(p["sensor_noise_std_rad"], p["seed"]), cfg.tick
+            initial_simulator(scn, cfg),
+            SensorModel(  # the scenario's noise keys, if it has them, else the parameters
+                p["sensor_noise_std_rad"]
+                if scn.sensor_noise_std_rad is None
+                else scn.sensor_noise_std_rad,
+                p["seed"] if scn.sensor_noise_seed is None else scn.sensor_noise_seed,
+            ),
+            cfg.tick,
         )
         lockstep = p["mode"] == "lockstep"
         timing = p["push_off_timing"]

@@ -75,3 +75,30 @@ class SlopeEstimator:
             k = var / s
             self.estimate = SlopeEstimate(step, x + k * innovation, (1.0 - k) * var, z, False)
         return self.estimate
+
+    def update_from_stance(self, step: int, slope_rad: float, variance: float) -> SlopeEstimate:
+        """Fuse a measurement of the current stance's slope from its motion (``stance_speed``:
+        the fit of theta'' = sin(theta - slope) over the half stance since the strike) with the
+        estimate of that strike. Outside the gate (the strike's one geometric measurement let a
+        slope change through) the estimate restarts from this measurement and the strike's,
+        variance-weighted."""
+        p = self.params
+        x, var = self.estimate.slope_rad, self.estimate.variance
+        innovation = slope_rad - x
+        if innovation * innovation > p.gate_sigma * p.gate_sigma * (var + variance):
+            z1, r1 = self.estimate.measurement_rad, p.measurement_variance
+            if math.isnan(z1):
+                new, new_var = slope_rad, variance
+            else:
+                w = r1 / (r1 + variance)
+                new, new_var = (
+                    slope_rad + (1.0 - w) * (z1 - slope_rad),
+                    r1 * variance / (r1 + variance),
+                )
+            self.estimate = SlopeEstimate(step, new, new_var, slope_rad, True)
+        else:
+            k = var / (var + variance)
+            self.estimate = SlopeEstimate(
+                step, x + k * innovation, (1.0 - k) * var, self.estimate.measurement_rad, False
+            )
+        return self.estimate

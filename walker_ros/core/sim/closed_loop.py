@@ -34,6 +34,7 @@ from walker_ros.core.control.slope_estimator import (
     SlopeEstimatorParams,
     measurement_variance_for,
 )
+from walker_ros.core.control.stance_speed import HalfStanceSamples, fuse
 from walker_ros.core.control.swing_control import SwingController, SwingControlParams
 from walker_ros.core.dynamics.energy import cost_of_transport, push_off_work
 from walker_ros.core.dynamics.state import WalkerState
@@ -52,7 +53,9 @@ from walker_ros.core.sim.lockstep import (
 )
 from walker_ros.core.sim.runner import ContactReport, SimRunner, StrikeReport
 from walker_ros.core.sim.scenario import Scenario
-from walker_ros.core.sim.sensors import SensorModel, SiJoints
+from walker_ros.core.sim.sensors import VELOCITY_NOISE_FACTOR, SensorModel, SiJoints
+
+STANCE_FIT_GATE_SIGMA = 3.0  # a velocity sample this far from the stance fit: a push
 
 
 def control_tick(control_rate_hz: float, leg_length_m: float, gravity_m_s2: float) -> float:
@@ -171,6 +174,10 @@ def run_scenario(
     ``on_mid_stance(event)`` each mid-stance event (the full state); ``start`` = (theta', phi,
     phi') at mid-stance 0 replaces the scenario's start (for step-to-step maps)."""
     cfg = cfg or LoopConfig()
+    if scn.sensor_noise_std_rad is not None:  # the scenario's noise, if it names one
+        cfg = replace(cfg, sensor_noise_std_rad=scn.sensor_noise_std_rad)
+    if scn.sensor_noise_seed is not None:
+        cfg = replace(cfg, seed=scn.sensor_noise_seed)
     dclf_params = replace(cfg.dclf, lambda_=scn.lambda_)
     sim = initial_simulator(scn, cfg, start)
     sensors = SensorModel(cfg.sensor_noise_std_rad, cfg.seed)
@@ -180,6 +187,11 @@ def run_scenario(
             est_params, measurement_variance=measurement_variance_for(cfg.sensor_noise_std_rad)
         )
     estimator = SlopeEstimator(est_params)
+    # with sensor noise: theta' and the slope from the angle samples of each half stance
+    # (stance_speed.py); without noise the samples themselves
+    noisy = cfg.sensor_noise_std_rad > 0.0
+    half_stance = HalfStanceSamples(cfg.sensor_noise_std_rad)
+    rate_variance = (VELOCITY_NOISE_FACTOR * cfg.sensor_noise_std_rad) ** 2
     supervisor = GaitSupervisor(supervisor_params_for(scn, cfg))
     swing = SwingController(cfg.swing)
     controlled = scn.control != "passive"
@@ -211,6 +223,8 @@ def run_scenario(
             if isinstance(out, TickOut):
                 req = out.request
                 measured = joints.as_read(req.measured)
+                if noisy:
+                    half_stance.add(req.time, measured.theta)
                 tau = swing.torque(req.time, cfg.tick, measured) if controlled else 0.0
                 plan_step = swing.plan.step if swing.plan is not None else -1
                 torque = (req.tick, plan_step, swing.active, tau)
@@ -218,6 +232,13 @@ def run_scenario(
                     on_tick(req.tick, req.time, req.state, tau)
             elif isinstance(out, MidStanceOut):
                 ev, meas = out.report.event, out.report.measured
+                if noisy:
+                    fit = half_stance.fit(ev.time, estimator.estimate.slope_rad)
+                    if fit is not None and estimator.estimate.step >= 0:
+                        estimator.update_from_stance(ev.step, fit.slope_rad, fit.slope_variance)
+                    td_fit = fuse(fit, meas.theta_dot, rate_variance, STANCE_FIT_GATE_SIGMA)
+                    meas = meas._replace(theta_dot=td_fit)
+                    half_stance.reset()  # the samples to the contact start here (after any push)
                 if on_mid_stance is not None:
                     on_mid_stance(ev)
                 if rows:
@@ -270,13 +291,19 @@ def run_scenario(
                     )
             elif isinstance(out, ContactReport):
                 contact = out.event
+                theta_dot_before = out.theta_dot_measured
+                if noisy:
+                    fit = half_stance.fit(contact.time, estimator.estimate.slope_rad)
+                    theta_dot_before = fuse(
+                        fit, theta_dot_before, rate_variance, STANCE_FIT_GATE_SIGMA
+                    )
                 est = estimator.update(
                     contact.step, out.phi_measured, out.stance_angle_to_gravity_measured
                 )
                 if step_command is not None and step_command.step == contact.step:
                     answer = contact_push_off(
                         step_command,
-                        out.theta_dot_measured,
+                        theta_dot_before,
                         out.phi_measured,
                         out.stance_angle_to_gravity_measured,
                         est.slope_rad,
@@ -286,6 +313,7 @@ def run_scenario(
             elif isinstance(out, StrikeReport):
                 strike = out.event
                 swing.on_strike()
+                half_stance.reset()  # a new stance
                 if estimator.estimate.step != strike.step:  # not measured at its contact
                     estimator.update(
                         strike.step, out.phi_measured, out.stance_angle_to_gravity_measured
@@ -426,6 +454,8 @@ def summarize(
         "steps_with_foot_dip": sum(1 for r in done if r.max_foot_dip > 0.0),
         "max_foot_dip": max((r.max_foot_dip for r in done), default=0.0),
         "control_rate_hz": cfg.control_rate_hz,
+        "sensor_noise_std_rad": cfg.sensor_noise_std_rad,
+        "sensor_noise_seed": cfg.seed,
     }
 
 

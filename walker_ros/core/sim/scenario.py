@@ -14,6 +14,8 @@ Keys (all optional except ``steps``)::
     control: dclf                  # dclf | passive
     push_off: contact              # contact | mid_stance (default: contact with robust,
                                    # mid_stance with the paper's references)
+    sensor_noise_std_rad: 0.001    # joint-angle noise std (rad; rate noise 10x), 0 .. 0.1
+    sensor_noise_seed: 7           # seed of that noise, 0 .. 2^31 - 1
 
 ``reference: robust`` (the default) is the walker that keeps walking when the ground changes in
 either direction (README "Robust walking"): the push-off of each step is chosen at its contact,
@@ -70,7 +72,11 @@ _KEYS = {
     "theta_dot_ref",
     "control",
     "push_off",
+    "sensor_noise_std_rad",
+    "sensor_noise_seed",
 }
+MAX_SENSOR_NOISE_RAD = 0.1  # the sim node's parameter range (ros/params.py)
+MAX_SEED = 2**31 - 1
 
 
 class ScenarioError(ValueError):
@@ -95,9 +101,16 @@ class Scenario:
     theta_dot_ref: float | None
     control: str
     push_off_at_contact: bool = False  # choose each push-off at its contact (``push_off``)
+    sensor_noise_std_rad: float | None = None  # None: the run's configuration decides
+    sensor_noise_seed: int | None = None
 
     def with_overrides(
-        self, lambda_: float | None = None, steps: int | None = None, passive: bool = False
+        self,
+        lambda_: float | None = None,
+        steps: int | None = None,
+        passive: bool = False,
+        sensor_noise_std_rad: float | None = None,
+        sensor_noise_seed: int | None = None,
     ) -> Scenario:
         from dataclasses import replace
 
@@ -108,6 +121,11 @@ class Scenario:
             out = replace(out, steps=_positive_int(steps, "--steps"))
         if passive:
             out = replace(out, control="passive")
+        if sensor_noise_std_rad is not None:
+            noise = _noise(sensor_noise_std_rad, "--sensor-noise")
+            out = replace(out, sensor_noise_std_rad=noise)
+        if sensor_noise_seed is not None:
+            out = replace(out, sensor_noise_seed=_seed(sensor_noise_seed, "--seed"))
         return out
 
 
@@ -166,6 +184,23 @@ def _slope(value: Any, key: str) -> float:
             f"(steeper, the start gait has no solution), got {v}"
         )
     return v
+
+
+def _noise(value: Any, key: str) -> float:
+    v = _number(value, key)
+    if not 0.0 <= v <= MAX_SENSOR_NOISE_RAD:
+        raise ScenarioError(
+            f"scenario key '{key}': expected 0 <= noise <= {MAX_SENSOR_NOISE_RAD} rad, got {v}"
+        )
+    return v
+
+
+def _seed(value: Any, key: str) -> int:
+    if isinstance(value, bool) or not isinstance(value, int) or not 0 <= value <= MAX_SEED:
+        raise ScenarioError(
+            f"scenario key '{key}': expected an integer 0 .. {MAX_SEED}, got {_short(value)}"
+        )
+    return value
 
 
 def parse_scenario(data: Any, name: str = "scenario") -> Scenario:
@@ -265,6 +300,12 @@ def parse_scenario(data: Any, name: str = "scenario") -> Scenario:
         theta_dot_ref=tdr,
         control=control,
         push_off_at_contact=timing == "contact",
+        sensor_noise_std_rad=_noise(data["sensor_noise_std_rad"], "sensor_noise_std_rad")
+        if "sensor_noise_std_rad" in data
+        else None,
+        sensor_noise_seed=_seed(data["sensor_noise_seed"], "sensor_noise_seed")
+        if "sensor_noise_seed" in data
+        else None,
     )
 
 

@@ -13,6 +13,8 @@ import numpy as np
 
 from walker_ros.core.dynamics.state import WalkerState
 
+VELOCITY_NOISE_FACTOR = 10.0  # rate noise std per angle noise std (rad/s per rad, dimensionless)
+
 
 class SensorModel:
     def __init__(self, noise_std_rad: float = 0.0, seed: int = 0) -> None:
@@ -32,7 +34,10 @@ class SensorModel:
             return s
         n = self._n(4)
         return WalkerState(
-            s.theta + n[0], s.theta_dot + 10 * n[1], s.phi + n[2], s.phi_dot + 10 * n[3]
+            s.theta + n[0],
+            s.theta_dot + VELOCITY_NOISE_FACTOR * n[1],
+            s.phi + n[2],
+            s.phi_dot + VELOCITY_NOISE_FACTOR * n[3],
         )
 
     def strike(self, before: WalkerState, slope_rad: float) -> tuple[float, float]:
@@ -44,7 +49,11 @@ class SensorModel:
         """At a contact (both feet down, before the impact): the strike's (phi-, theta- - slope)
         and the stance-leg rate theta'- (velocity noise 10 sigma, as in ``joint_state``)."""
         n = self._n(3)
-        return before.phi + n[0], before.theta - slope_rad + n[1], before.theta_dot + 10 * n[2]
+        return (
+            before.phi + n[0],
+            before.theta - slope_rad + n[1],
+            before.theta_dot + VELOCITY_NOISE_FACTOR * n[2],
+        )
 
 
 @dataclass(frozen=True)
