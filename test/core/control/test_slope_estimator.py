@@ -32,3 +32,23 @@ def test_estimator_is_accurate_without_noise():
     est = SlopeEstimator(SlopeEstimatorParams())
     e = est.update(0, -0.4, -0.2 - 0.013)
     assert abs(e.slope_rad - 0.013) < 1e-9  # Kalman gain 1 - 1e-8 with the default variances
+
+
+def test_a_stance_measurement_refines_the_strike_and_catches_a_change_it_let_through():
+    from walker_ros.core.control.slope_estimator import SlopeEstimator, SlopeEstimatorParams
+
+    r = 2.5e-6  # one strike at 1e-3 rad noise
+    est = SlopeEstimator(SlopeEstimatorParams(initial_slope_rad=0.019, initial_variance=r,
+                                              measurement_variance=r))  # fmt: skip
+    # a change to 0.010 measured 0.0182 at the strike: inside the gate, barely moves the estimate
+    e1 = est.update(1, 2 * (0.0182 + 0.1), 0.1)
+    assert not e1.change_detected and e1.slope_rad > 0.0185
+    # the stance's own motion says 0.0100 +- 3e-4: outside the gate, restart from both
+    e2 = est.update_from_stance(1, 0.0100, 9e-8)
+    assert e2.change_detected
+    w = r / (r + 9e-8)
+    assert abs(e2.slope_rad - (0.0100 + (1 - w) * (0.0182 - 0.0100))) < 1e-12
+    assert e2.variance < 9e-8
+    # a consistent one is an ordinary Kalman update
+    e3 = est.update_from_stance(2, e2.slope_rad + 1e-4, 9e-8)
+    assert not e3.change_detected and e2.slope_rad < e3.slope_rad < e2.slope_rad + 1e-4

@@ -45,9 +45,12 @@ def walk(
 
     The rate has one source: ``lambda_`` if given (it replaces ``params.lambda_``), else
     ``params.lambda_``; the Newton path and the full law both use it."""
-    p = params or DclfParams()
-    if lambda_ is not None:
-        p = replace(p, lambda_=lambda_)
+    if params is None:
+        p = DclfParams() if lambda_ is None else DclfParams(lambda_=lambda_)
+    elif lambda_ is not None and lambda_ != params.lambda_:
+        p = replace(params, lambda_=lambda_)
+    else:
+        p = params
     td = theta_dot_0 - impulse_at_0 * math.cos(slope)
     out: list[float] = [td]
     phis: list[float] = []
