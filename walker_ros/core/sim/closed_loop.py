@@ -55,7 +55,7 @@ from walker_ros.core.sim.runner import ContactReport, SimRunner, StrikeReport
 from walker_ros.core.sim.scenario import Scenario
 from walker_ros.core.sim.sensors import VELOCITY_NOISE_FACTOR, SensorModel, SiJoints
 
-STANCE_FIT_GATE_SIGMA = 2.0  # a velocity sample this far from the stance fit: a push
+STANCE_FIT_GATE_SIGMA = 3.0  # a velocity sample this far from the stance fit: a push
 
 
 def control_tick(control_rate_hz: float, leg_length_m: float, gravity_m_s2: float) -> float:
