@@ -275,6 +275,13 @@ def _load_bag(path: Path, progress: Callable[[str], None] | None) -> RunData:
     rate = float(sim_p.get("control_rate_hz", 200.0))  # type: ignore[arg-type]
     lam = float(dclf_p.get("lambda", scn.lambda_ if scn else math.nan))  # type: ignore[arg-type]
     rows = rows_from_messages(by_topic)
+    si = SiJoints.of_robot(
+        float(sim_p.get("leg_length_m", 1.0)),  # type: ignore[arg-type]
+        float(sim_p.get("gravity_m_s2", 9.81)),  # type: ignore[arg-type]
+        float(sim_p.get("foot_mass_kg", 0.01)),  # type: ignore[arg-type]
+    )
+    ticks = _ticks_from_joint_states(js_rows, rate, si)
+    hip_work_parts_unknown(rows)
     changes = _lambda_per_step(rows, lambda_log, lam, warnings)
     fell = any(r.fell for r in rows)
     reason = next((r.fall_reason for r in rows if r.fell), "")
@@ -291,12 +298,6 @@ def _load_bag(path: Path, progress: Callable[[str], None] | None) -> RunData:
     if any(r.late_ticks for r in rows):
         summary["late_ticks"] = sum(r.late_ticks for r in rows)
         summary["late_ticks_per_step"] = {r.step: r.late_ticks for r in rows if r.late_ticks}
-    si = SiJoints.of_robot(
-        float(sim_p.get("leg_length_m", 1.0)),  # type: ignore[arg-type]
-        float(sim_p.get("gravity_m_s2", 9.81)),  # type: ignore[arg-type]
-        float(sim_p.get("foot_mass_kg", 0.01)),  # type: ignore[arg-type]
-    )
-    ticks = _ticks_from_joint_states(js_rows, rate, si)
     disturbances = [
         DisturbanceRecord(
             int(m.request_id), m.status, m.reason, m.impulse, bool(m.at_step), m.step, m.time
@@ -348,6 +349,17 @@ def _lambda_per_step(
                     f"recorded parameter is {r.dclf_lambda:g}"
                 )
     return changes
+
+
+def hip_work_parts_unknown(rows: list[StepRecord]) -> None:
+    """A bag's rows: the MidStance message carries only the absolute hip work of each step
+    (``hip_work``), not its positive and negative parts, so those are nan (and so is the
+    summary's positive-work cost of transport); ``cot_abs`` is known. The recorded ticks could
+    give the split only at tick resolution, which differs from the simulator's sub-step split
+    at every tick that holds a strike or a mid-stance."""
+    for r in rows:
+        r.hip_work_abs = r.hip_work
+        r.hip_work_positive = r.hip_work_negative = math.nan
 
 
 def _joint_state_row(data: bytes) -> tuple | None:

@@ -36,6 +36,13 @@ def build_parser() -> ArgumentParser:
     )
     p.add_argument("--steps", type=int_in(1, MAX_STEPS), help="override the number of steps")
     p.add_argument("--passive", action="store_true", help="no control: the passive walker")
+    p.add_argument(
+        "--sensor-noise",
+        type=float,
+        metavar="RAD",
+        help="joint-angle noise std in rad (rate noise 10x), 0 .. 0.1; overrides the scenario's",
+    )
+    p.add_argument("--seed", type=int, metavar="N", help="seed of the sensor noise")
     p.add_argument("--quiet", action="store_true", help="no progress output")
     return p
 
@@ -70,7 +77,7 @@ def _run(args: argparse.Namespace) -> int:
         raw = read_scenario_bytes(args.scenario)
         data = scenario_data(raw, f"scenario file {args.scenario}")
         scn = parse_scenario(data, Path(args.scenario).stem).with_overrides(
-            args.lambda_, args.steps, args.passive
+            args.lambda_, args.steps, args.passive, args.sensor_noise, args.seed
         )
     except ScenarioError as exc:
         print(f"walker_sim: {exc}", file=sys.stderr)
@@ -90,17 +97,21 @@ def _run(args: argparse.Namespace) -> int:
     if args.steps is not None or args.lambda_ is not None or args.passive:
         data["steps"], data["lambda"], data["control"] = scn.steps, scn.lambda_, scn.control
         text = yaml.safe_dump(data, sort_keys=False)
+    if args.sensor_noise is not None or args.seed is not None:
+        if scn.sensor_noise_std_rad is not None:
+            data["sensor_noise_std_rad"] = scn.sensor_noise_std_rad
+        if scn.sensor_noise_seed is not None:
+            data["sensor_noise_seed"] = scn.sensor_noise_seed
+        text = yaml.safe_dump(data, sort_keys=False)
     try:
         write_run(result, out, ticks, text)
     except OSError as exc:
         return write_error("walker_sim", str(out), exc)
     s = result.summary
-    conv = s["steps_to_converge"]
     print(
         f"walker_sim: {scn.name}: {s['steps_walked']} steps, "
         f"{'FELL (' + s['fall_reason'] + ')' if s['fell'] else 'no fall'}, "
-        f"converged (|error| < {s['converge_tolerance']}) after "
-        f"{conv if conv is not None else 'never'} steps, CoT {s['cost_of_transport']:.5f}"
+        f"{s['convergence']}, CoT {s['cost_of_transport']:.5f}"
     )
     print(f"walker_sim: wrote {out / 'steps.csv'}, {out / 'summary.json'} and ticks.csv")
     return exit_codes.FELL if result.fell else exit_codes.OK

@@ -34,6 +34,7 @@ from walker_ros.core.control.slope_estimator import (
     SlopeEstimatorParams,
     measurement_variance_for,
 )
+from walker_ros.core.control.stance_speed import HalfStanceSamples, fuse
 from walker_ros.core.control.swing_control import SwingController, SwingControlParams
 from walker_ros.core.dynamics.energy import cost_of_transport, push_off_work
 from walker_ros.core.dynamics.state import WalkerState
@@ -52,7 +53,9 @@ from walker_ros.core.sim.lockstep import (
 )
 from walker_ros.core.sim.runner import ContactReport, SimRunner, StrikeReport
 from walker_ros.core.sim.scenario import Scenario
-from walker_ros.core.sim.sensors import SensorModel, SiJoints
+from walker_ros.core.sim.sensors import VELOCITY_NOISE_FACTOR, SensorModel, SiJoints
+
+STANCE_FIT_GATE_SIGMA = 3.0  # a velocity sample this far from the stance fit: a push
 
 
 def control_tick(control_rate_hz: float, leg_length_m: float, gravity_m_s2: float) -> float:
@@ -113,6 +116,11 @@ class StepRecord:
     late_ticks: int = (
         0  # realtime stack: ticks of step k whose torque answer was late (0 in process)
     )
+    # hip work of the step split by sign (energy.py): ``hip_work`` above is the absolute work
+    # |W| = W+ - W- (the name older files and readers know), ``hip_work_abs`` the same by name
+    hip_work_positive: float = 0.0
+    hip_work_negative: float = 0.0  # <= 0
+    hip_work_abs: float = 0.0
 
 
 CSV_COLUMNS = list(StepRecord.__dataclass_fields__)
@@ -166,6 +174,10 @@ def run_scenario(
     ``on_mid_stance(event)`` each mid-stance event (the full state); ``start`` = (theta', phi,
     phi') at mid-stance 0 replaces the scenario's start (for step-to-step maps)."""
     cfg = cfg or LoopConfig()
+    if scn.sensor_noise_std_rad is not None:  # the scenario's noise, if it names one
+        cfg = replace(cfg, sensor_noise_std_rad=scn.sensor_noise_std_rad)
+    if scn.sensor_noise_seed is not None:
+        cfg = replace(cfg, seed=scn.sensor_noise_seed)
     dclf_params = replace(cfg.dclf, lambda_=scn.lambda_)
     sim = initial_simulator(scn, cfg, start)
     sensors = SensorModel(cfg.sensor_noise_std_rad, cfg.seed)
@@ -175,6 +187,11 @@ def run_scenario(
             est_params, measurement_variance=measurement_variance_for(cfg.sensor_noise_std_rad)
         )
     estimator = SlopeEstimator(est_params)
+    # with sensor noise: theta' and the slope from the angle samples of each half stance
+    # (stance_speed.py); without noise the samples themselves
+    noisy = cfg.sensor_noise_std_rad > 0.0
+    half_stance = HalfStanceSamples(cfg.sensor_noise_std_rad)
+    rate_variance = (VELOCITY_NOISE_FACTOR * cfg.sensor_noise_std_rad) ** 2
     supervisor = GaitSupervisor(supervisor_params_for(scn, cfg))
     swing = SwingController(cfg.swing)
     controlled = scn.control != "passive"
@@ -206,6 +223,8 @@ def run_scenario(
             if isinstance(out, TickOut):
                 req = out.request
                 measured = joints.as_read(req.measured)
+                if noisy:
+                    half_stance.add(req.time, measured.theta)
                 tau = swing.torque(req.time, cfg.tick, measured) if controlled else 0.0
                 plan_step = swing.plan.step if swing.plan is not None else -1
                 torque = (req.tick, plan_step, swing.active, tau)
@@ -213,10 +232,19 @@ def run_scenario(
                     on_tick(req.tick, req.time, req.state, tau)
             elif isinstance(out, MidStanceOut):
                 ev, meas = out.report.event, out.report.measured
+                if noisy:
+                    fit = half_stance.fit(ev.time, estimator.estimate.slope_rad)
+                    if fit is not None and estimator.estimate.step >= 0:
+                        estimator.update_from_stance(ev.step, fit.slope_rad, fit.slope_variance)
+                    td_fit = fuse(fit, meas.theta_dot, rate_variance, STANCE_FIT_GATE_SIGMA)
+                    meas = meas._replace(theta_dot=td_fit)
+                    half_stance.reset()  # the samples to the contact start here (after any push)
                 if on_mid_stance is not None:
                     on_mid_stance(ev)
                 if rows:
-                    rows[-1].hip_work = out.hip_work_last_step
+                    rows[-1].hip_work = rows[-1].hip_work_abs = out.hip_work_last_step
+                    rows[-1].hip_work_positive = out.hip_work_positive_last_step
+                    rows[-1].hip_work_negative = out.hip_work_negative_last_step
                 ref: GaitReference = supervisor.update(
                     ev.step, meas.theta_dot, estimator.estimate.slope_rad, last_phi
                 )
@@ -263,13 +291,19 @@ def run_scenario(
                     )
             elif isinstance(out, ContactReport):
                 contact = out.event
+                theta_dot_before = out.theta_dot_measured
+                if noisy:
+                    fit = half_stance.fit(contact.time, estimator.estimate.slope_rad)
+                    theta_dot_before = fuse(
+                        fit, theta_dot_before, rate_variance, STANCE_FIT_GATE_SIGMA
+                    )
                 est = estimator.update(
                     contact.step, out.phi_measured, out.stance_angle_to_gravity_measured
                 )
                 if step_command is not None and step_command.step == contact.step:
                     answer = contact_push_off(
                         step_command,
-                        out.theta_dot_measured,
+                        theta_dot_before,
                         out.phi_measured,
                         out.stance_angle_to_gravity_measured,
                         est.slope_rad,
@@ -279,6 +313,7 @@ def run_scenario(
             elif isinstance(out, StrikeReport):
                 strike = out.event
                 swing.on_strike()
+                half_stance.reset()  # a new stance
                 if estimator.estimate.step != strike.step:  # not measured at its contact
                     estimator.update(
                         strike.step, out.phi_measured, out.stance_angle_to_gravity_measured
@@ -317,16 +352,58 @@ def run_scenario(
 
 
 def steps_to_converge_measured(rows: list[StepRecord], tol: float) -> int | None:
-    """First step after which |theta'_k - ref| stays below ``tol`` (None if never)."""
+    """First step after which |theta'_k - ref| stays below ``tol`` (None if never): an absolute
+    step index (``convergence`` counts it from the last disturbance)."""
     last_bad = None
     for r in rows:
-        if abs(r.theta_dot_mid - r.theta_dot_ref) >= tol:
+        if not abs(r.theta_dot_mid - r.theta_dot_ref) < tol:  # nan counts as not converged
             last_bad = r.step
     if last_bad is None:
-        return 0
+        return rows[0].step if rows else 0
     if last_bad == rows[-1].step:
         return None
     return last_bad + 1
+
+
+def disturbances_walked(rows: list[StepRecord]) -> list[tuple[int, str]]:
+    """(mid-stance, kind) of every disturbance a run met: a hip impulse at or after mid-stance k
+    ("push" > 0, "pull" < 0) and the first mid-stance on a new slope ("slope change"), from the
+    rows themselves (so scheduled pushes, pushes sent to a running stack and terrain all count)."""
+    out: list[tuple[int, str]] = []
+    prev: StepRecord | None = None
+    for r in rows:
+        if r.impulse != 0.0:
+            out.append((r.step, "push" if r.impulse > 0.0 else "pull"))
+        elif prev is not None and r.slope_true != prev.slope_true:
+            if not (math.isnan(r.slope_true) or math.isnan(prev.slope_true)):
+                out.append((r.step, "slope change"))
+        prev = r
+    return out
+
+
+def convergence(rows: list[StepRecord], tol: float) -> dict:
+    """Steps to converge counted from the last disturbance (``disturbances_walked``) or, with
+    none, from the start: ``steps_to_converge`` = (first step after which |error| < ``tol``
+    stays) - (the disturbance's step), None if the error never stays below ``tol``; with the
+    step and kind counted from, the steps walked since, and the result as a sentence."""
+    events = disturbances_walked(rows)
+    start, kind = events[-1] if events else (rows[0].step if rows else 0, "start")
+    after = [r for r in rows if r.step >= start]
+    first_ok = steps_to_converge_measured(after, tol) if after else None
+    conv = None if first_ok is None else first_ok - start
+    observed = (after[-1].step - start) if after else 0
+    what = f"the start (step {start})" if kind == "start" else f"the {kind} at step {start}"
+    if conv is None:
+        text = f"did not converge to |error| < {tol:g} within {observed} steps of {what}"
+    else:
+        text = f"converged to |error| < {tol:g} {conv} steps after {what}"
+    return {
+        "steps_to_converge": conv,
+        "converged_from_step": start,
+        "converged_from": kind,
+        "steps_observed_after": observed,
+        "convergence": text,
+    }
 
 
 def summarize(
@@ -336,9 +413,10 @@ def summarize(
     distance = sum(r.step_length for r in done)
     w_push = sum(r.push_off_work for r in done)
     w_hip = sum(r.hip_work for r in done)
-    first_dist = min((d.step for d in scn.disturbances), default=0)
-    after = [r for r in rows if r.step >= first_dist]
-    conv = steps_to_converge_measured(after, cfg.converge_tolerance) if after else None
+    w_hip_pos = sum(r.hip_work_positive for r in done)
+    w_hip_neg = sum(r.hip_work_negative for r in done)
+    ratio = cfg.foot_mass_ratio
+    conv = convergence(rows, cfg.converge_tolerance)
     return {
         "scenario": scn.name,
         "control": scn.control,
@@ -346,14 +424,28 @@ def summarize(
         "steps_walked": len(done),
         "fell": fell,
         "fall_reason": fall_reason,
-        "steps_to_converge": conv,
+        "steps_to_converge": conv["steps_to_converge"],
         "converge_tolerance": cfg.converge_tolerance,
-        "converged_from_step": first_dist,
+        "converged_from_step": conv["converged_from_step"],
+        "converged_from": conv["converged_from"],
+        "steps_observed_after": conv["steps_observed_after"],
+        "convergence": conv["convergence"],
         "distance": distance,
+        # actuator work (energy.py): push-off P^2/2 is never negative; the hip's by sign
         "push_off_work": w_push,
-        "hip_work": w_hip,
-        "foot_mass_ratio": cfg.foot_mass_ratio,
-        "cost_of_transport": cost_of_transport(w_push, w_hip, distance, cfg.foot_mass_ratio),
+        "push_off_work_positive": w_push,
+        "push_off_work_negative": 0.0,
+        "push_off_work_abs": w_push,
+        "hip_work": w_hip,  # absolute (the older name)
+        "hip_work_abs": w_hip,
+        "hip_work_positive": w_hip_pos,
+        "hip_work_negative": w_hip_neg,
+        "foot_mass_ratio": ratio,
+        # positive mechanical work per weight and distance (the literature's CoT) ...
+        "cost_of_transport": cost_of_transport(w_push, w_hip_pos, distance, ratio),
+        "cot_positive": cost_of_transport(w_push, w_hip_pos, distance, ratio),
+        # ... and the same with the absolute work
+        "cot_abs": cost_of_transport(w_push, w_hip, distance, ratio),
         "saturated_steps": sum(1 for r in done if r.saturated),
         "min_foot_clearance": min(
             (r.min_foot_clearance for r in done if not math.isnan(r.min_foot_clearance)),
@@ -362,6 +454,8 @@ def summarize(
         "steps_with_foot_dip": sum(1 for r in done if r.max_foot_dip > 0.0),
         "max_foot_dip": max((r.max_foot_dip for r in done), default=0.0),
         "control_rate_hz": cfg.control_rate_hz,
+        "sensor_noise_std_rad": cfg.sensor_noise_std_rad,
+        "sensor_noise_seed": cfg.seed,
     }
 
 
