@@ -64,7 +64,7 @@ def _walk(parser: argparse.ArgumentParser, path: tuple[str, ...] = ()):
 
 
 _SKIP = (argparse._HelpAction, argparse._StoreTrueAction, argparse._StoreFalseAction)
-_NUMBERS = re.compile(r"^[-+0-9.,:eE]+$")
+_NUMBERS = re.compile(r"^(?=.*[0-9])[-+0-9.,:eE]+$")  # numbers, lists, grids (a digit in it)
 
 
 def _options():

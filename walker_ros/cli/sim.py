@@ -38,11 +38,13 @@ def build_parser() -> ArgumentParser:
     p.add_argument("--passive", action="store_true", help="no control: the passive walker")
     p.add_argument(
         "--sensor-noise",
-        type=float,
+        type=float_in(0.0, 0.1),
         metavar="RAD",
         help="joint-angle noise std in rad (rate noise 10x), 0 .. 0.1; overrides the scenario's",
     )
-    p.add_argument("--seed", type=int, metavar="N", help="seed of the sensor noise")
+    p.add_argument(
+        "--seed", type=int_in(0, 2**31 - 1), metavar="N", help="seed of the sensor noise"
+    )
     p.add_argument("--quiet", action="store_true", help="no progress output")
     return p
 

@@ -33,7 +33,7 @@ from walker_ros.analysis.sweep import (
     run_chunks,
 )
 from walker_ros.analysis.sweep_plots import plot_basin, plot_converge
-from walker_ros.cli.common import ArgumentParser, float_in, grid_in, int_in
+from walker_ros.cli.common import ArgumentParser, _shown, float_in, grid_in, int_in
 from walker_ros.core.sim.scenario import MAX_SLOPE_RAD, MAX_STEPS
 
 SLOPE = float_in(-MAX_SLOPE_RAD, MAX_SLOPE_RAD)
@@ -108,10 +108,16 @@ def _start(text: str) -> float | None:
     try:
         v = float(text)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"expected 'gait' or a number, got {text!r}") from None
+        raise argparse.ArgumentTypeError(
+            f"expected 'gait' or a number, got {_shown(text)}"
+        ) from None
     if not -1.0 < v < 0.0:
-        raise argparse.ArgumentTypeError(f"expected a velocity in (-1, 0), got {text!r}")
+        raise argparse.ArgumentTypeError(f"expected a velocity in (-1, 0), got {_shown(text)}")
     return v
+
+
+_start.bounds = (-1.0, 0.0)  # type: ignore[attr-defined]
+_start.sample = "-0.1"  # type: ignore[attr-defined]
 
 
 def write_csv(path: Path, header: list[str], rows: list[tuple]) -> None:
