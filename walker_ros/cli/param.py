@@ -68,10 +68,13 @@ def main(argv: list[str] | None = None) -> int:
 
     rclpy.init(args=[sys.argv[0], *ros_args])
     from walker_ros.ros.node_base import SimTimeNode
+    from walker_ros.ros.qos import NAMESPACE
 
     # on sim time like the stack: its own parameter events, which a recorder records, are too
     node = SimTimeNode("walker_param", parameter_overrides=[Parameter("use_sim_time", value=True)])
-    fqn = args.node if args.node.startswith("/") else f"/{args.node}"
+    # a bare name is a node of the stack (/walker/sim), as `ros2 param` resolves it in the
+    # namespace the nodes run in; a name with a slash is taken as it is
+    fqn = args.node if args.node.startswith("/") else f"{NAMESPACE}/{args.node}"
 
     def call(srv_type, name, request):
         cli = node.create_client(srv_type, f"{fqn}/{name}")
