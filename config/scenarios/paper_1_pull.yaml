@@ -7,3 +7,4 @@ disturbances:
   - {step: 0, impulse: -0.025}
 reference: fixed
 control: dclf
+swing_planner: cubic

@@ -8,3 +8,4 @@ disturbances:
   - {step: 0, impulse: 0.03}
 reference: fixed
 control: dclf
+swing_planner: cubic

@@ -17,3 +17,4 @@ slope_profile:
 initial: {theta_dot_mid: -0.5}
 reference: eq21
 control: dclf
+swing_planner: cubic

@@ -10,3 +10,4 @@ slope_profile:
   - {from_step: 20, slope: 0.03}
 reference: eq21
 control: dclf
+swing_planner: cubic

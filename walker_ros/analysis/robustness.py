@@ -7,6 +7,9 @@ The walkers:
 - ``eq21``: the paper's DCLF walker (reference eq. 21, push-off chosen at mid-stance);
 - ``robust``: the default walker (push-off chosen at contact, ``dclf.contact_push_off``).
 
+A swing foot below the ground (``min_foot_height`` < -``DIP_TOLERANCE`` l on a step: a trip) ends
+a run as a fall does, in every statistic here (``walked``): reason ``trip``, at that step.
+
 Every run is the integrated closed loop (``closed_loop.run_scenario``, the numbers walker_sim
 gives), in chunks that the local process pool or a Dask cluster run (``sweep.run_chunks``); the
 chunk functions are pure, so both give the same tables.
@@ -20,6 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
+from walker_ros.core.dynamics.kinematics import DIP_TOLERANCE
 from walker_ros.core.sim.closed_loop import LoopConfig, RunResult, run_scenario
 from walker_ros.core.sim.random_terrain import TerrainSpec, random_terrain
 from walker_ros.core.sim.scenario import parse_scenario
@@ -43,6 +47,17 @@ def as_walker(data: dict, walker: str) -> dict:
     elif walker != "robust":
         raise ValueError(f"walker must be one of {WALKERS}, got {walker!r}")
     return out
+
+
+def walked(res: RunResult) -> tuple[bool, int, str, int]:
+    """(failed, mid-stance before the failure or -1, reason, steps walked) of a run, where a
+    step whose swing foot went below the ground (a trip) is a failure like a fall."""
+    for r in res.rows:
+        if r.min_foot_height < -DIP_TOLERANCE:
+            return True, r.step, "trip", r.step
+    if res.fell:
+        return True, res.rows[-1].step, res.fall_reason, res.summary["steps_walked"]
+    return False, -1, "", res.summary["steps_walked"]
 
 
 # -- single slope changes ----------------------------------------------------------------------
@@ -83,11 +98,10 @@ def survival_chunk(c: SurvivalChunk) -> list[tuple]:
             ],
         }
         res = run_scenario(parse_scenario(as_walker(data, c.walker)))
-        fell_at = res.rows[-1].step if res.fell else -1  # the mid-stance before the fall
+        failed, fell_at, reason, _ = walked(res)  # the mid-stance before the fall (or trip)
         push = max((r.push_off for r in res.rows), default=0.0)
         rows.append(
-            (c.walker, c.lambda_, c.change_step, c.before, after, not res.fell, fell_at,
-             res.fall_reason, push)
+            (c.walker, c.lambda_, c.change_step, c.before, after, not failed, fell_at, reason, push)
         )  # fmt: skip
     return rows
 
@@ -153,8 +167,9 @@ def terrain_chunk(c: TerrainChunk) -> tuple:
     out: list = [c.seed, c.noise_std_rad, c.steps]
     for w in WALKERS:
         r = res[w]
-        out += [r.summary["steps_walked"], r.fell, r.fall_reason, r.summary["cost_of_transport"]]
-    common = min(res["eq21"].summary["steps_walked"], res["robust"].summary["steps_walked"])
+        failed, _, reason, n = walked(r)
+        out += [n, failed, reason, r.summary["cost_of_transport"]]
+    common = min(walked(res["eq21"])[3], walked(res["robust"])[3])
     rob = res["robust"]
     out += [
         common,

@@ -75,6 +75,7 @@ def overlay(
         "/**": {"ros__parameters": {"scenario": str(scenario_file.resolve())}},
         "/**/sim": {"ros__parameters": sim},
         "/**/recorder": {"ros__parameters": {"bag_path": bag}},
+        "/**/swing_controller": {"ros__parameters": {"swing_planner": scn.swing_planner}},
     }
     if lambda_ is not None:
         data["/**/dclf_controller"] = {"ros__parameters": {"lambda": scn.lambda_}}

@@ -119,6 +119,12 @@ SWING_CONTROLLER = (
         True,
         "in the last two ticks, aim the strike at the commanded angle with the model",
     ),
+    ParamSpec(
+        "swing_planner",
+        "clearance",  # = swing_constraint.DEFAULT_PLANNER (the scenario's, via the launch overlay)
+        "clearance: the swing constraint that keeps the foot above the ground; cubic: the paper's",
+        choices=("clearance", "cubic"),
+    ),
     *TIME_SCALE,
     *STEP_LIMITS,
 )

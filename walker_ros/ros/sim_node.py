@@ -115,6 +115,7 @@ class SimNode(WalkerNode):
                 flat_slope_threshold_rad=cfg.supervisor.flat_slope_threshold_rad,
                 push_off_at_contact=at_contact,
                 push_off_max=p["push_off_max"],
+                swing_planner=scn.swing_planner,
             ),
             self.emit,
             time.monotonic,

@@ -52,6 +52,7 @@ class SwingControllerNode(WalkerNode):
                 torque_limit=p["torque_limit"],
                 correction_horizon=p["correction_horizon"],
                 aim_strike=p["aim_strike"],
+                planner=p["swing_planner"],
             )
         )
         self.plan_step = -1
@@ -141,7 +142,12 @@ class SwingControllerNode(WalkerNode):
         assert self.latest is not None
         tick, state, stamp_ns = self.latest
         step, active = self.tags()
-        effort = self.swing.torque(tick * self.dt, self.dt, state) if active else 0.0
+        t = tick * self.dt
+        effort = (
+            self.swing.torque(t, self.dt, state)
+            if active
+            else self.swing.approach_torque(t, self.dt, state)  # clearance: strike to mid-stance
+        )
         sec, nsec = divmod(stamp_ns, 1_000_000_000)
         self.pub.publish(cdr.HIP_TORQUE.pack(sec, nsec, tick, step, active, effort))
         self.answered = (tick, step, active)

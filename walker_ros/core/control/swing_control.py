@@ -1,7 +1,17 @@
 """Hip torque that tracks the swing plan, one held torque per control tick (sec. 3.3).
 
-The plan (``swing_planner``) is a cubic phi_des(t) from mid-stance to the commanded strike angle
-phi_k-. Its continuous computed torque follows from the phi'' equation of eq. 4,
+Two plans implement one interface (``SwingReference``: phi_des, phi_des', phi_des'' at a time
+after mid-stance and a stance state), chosen by ``SwingControlParams.planner``:
+
+- ``clearance`` (the default walker): the virtual constraint phi_des(theta) of
+  ``swing_constraint``, which keeps the swing foot above the ground from strike to strike; it is
+  tracked from the first tick after each strike (the *approach*, to mid-stance) and then from
+  mid-stance to the strike; phi_des' and phi_des'' follow from the stance state by the chain rule;
+- ``cubic`` (the paper's, kept for its scenarios and figures): the cubic phi_des(t) of
+  ``swing_planner`` from mid-stance to the commanded strike angle phi_k-, zero torque (the
+  passive swing) from the strike to mid-stance.
+
+The continuous computed torque of a plan follows from the phi'' equation of eq. 4,
 
     tau_ct(t) = sin(phi_des) (theta'^2 - cos(theta - gamma)) + sin(theta - gamma) - phi_des''(t),
 
@@ -44,8 +54,16 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Protocol
 
-from walker_ros.core.control.swing_planner import SwingPlan, plan_swing
+from walker_ros.core.control.swing_constraint import (
+    DEFAULT_PASS_RATE,
+    DEFAULT_PLANNER,
+    PLANNERS,
+    plan_approach,
+    plan_to_strike,
+)
+from walker_ros.core.control.swing_planner import plan_swing
 from walker_ros.core.dynamics import guards, kernel
 from walker_ros.core.dynamics.integrator import DEFAULT_MAX_SUBSTEP
 from walker_ros.core.dynamics.jit import AVAILABLE, njit
@@ -63,12 +81,50 @@ class SwingControlParams:
     correction_horizon: float = DEFAULT_CORRECTION_HORIZON  # L, dimensionless time
     aim_strike: bool = True
     max_substep: float = DEFAULT_MAX_SUBSTEP
+    planner: str = DEFAULT_PLANNER  # one of PLANNERS
+    pass_rate: float = DEFAULT_PASS_RATE  # clearance: phi' - 2 theta' at mid-stance is -this
 
     def __post_init__(self) -> None:
         if not self.torque_limit > 0:
             raise ValueError("torque_limit must be > 0")
         if not self.correction_horizon > 0:
             raise ValueError("correction_horizon must be > 0")
+        if self.planner not in PLANNERS:
+            raise ValueError(f"planner must be one of {PLANNERS}, got {self.planner!r}")
+        if not self.pass_rate > 0:
+            raise ValueError("pass_rate must be > 0")
+
+
+class SwingReference(Protocol):
+    """What the torque needs of a swing plan (``SwingPlan``, ``ClearancePlan``)."""
+
+    @property
+    def step(self) -> int: ...
+    @property
+    def phi_strike(self) -> float: ...
+    @property
+    def duration(self) -> float: ...  # predicted time from mid-stance to the strike
+    @property
+    def slope_rad(self) -> float: ...
+    def reference(
+        self, t: float, theta: float, theta_dot: float
+    ) -> tuple[float, float, float]: ...  # phi_des, phi_des', phi_des'' at t after mid-stance
+
+
+def make_plan(
+    planner: str,
+    step: int,
+    phi_0: float,
+    phi_dot_0: float,
+    phi_strike: float,
+    theta_dot_mid: float,
+    slope_rad: float,
+) -> SwingReference:
+    """The plan of ``planner`` from the measured mid-stance state to the strike at
+    ``phi_strike``; raises ``ValueError`` where the stance does not reach it."""
+    if planner == "cubic":
+        return plan_swing(step, phi_0, phi_dot_0, phi_strike, theta_dot_mid, slope_rad)
+    return plan_to_strike(step, phi_0, phi_dot_0, phi_strike, theta_dot_mid, slope_rad)
 
 
 def _stance_rk4(theta: float, theta_dot: float, h: float, slope_rad: float) -> tuple[float, float]:
@@ -86,17 +142,27 @@ def _stance_rk4(theta: float, theta_dot: float, h: float, slope_rad: float) -> t
     )
 
 
+def _stance_ahead(
+    theta: float, theta_dot: float, h: float, slope_rad: float
+) -> tuple[float, float]:
+    """The stance state ``h`` ahead (RK4 in steps of at most 0.05)."""
+    n = max(1, math.ceil(h / 0.05))
+    for _ in range(n):
+        theta, theta_dot = _stance_rk4(theta, theta_dot, h / n, slope_rad)
+    return theta, theta_dot
+
+
 def plan_computed_torque(
-    plan: SwingPlan, t: float, theta: float, theta_dot: float, slope_rad: float
+    plan: SwingReference, t: float, theta: float, theta_dot: float, slope_rad: float
 ) -> float:
     """tau_ct(t) of the plan (eq. 4 solved for tau with phi'' = phi_des''), at stance state
     (theta, theta'), ``t`` after mid-stance."""
-    phi_des, _, phi_ddot_des = plan.reference(t)
+    phi_des, _, phi_ddot_des = plan.reference(t, theta, theta_dot)
     return swing_accelerations(theta, theta_dot, phi_des, slope_rad, 0.0)[1] - phi_ddot_des
 
 
 def feedforward_torque(
-    plan: SwingPlan, t: float, dt: float, theta: float, theta_dot: float, slope_rad: float
+    plan: SwingReference, t: float, dt: float, theta: float, theta_dot: float, slope_rad: float
 ) -> float:
     """Average of the plan's computed torque over the tick [t, t + dt] (Simpson's rule)."""
     th_m, thd_m = _stance_rk4(theta, theta_dot, 0.5 * dt, slope_rad)
@@ -153,13 +219,13 @@ def time_to_strike(theta: float, theta_dot: float, phi_strike: float, slope_rad:
 
 
 def smooth_torque(
-    plan: SwingPlan, t: float, dt: float, state: WalkerState, p: SwingControlParams
+    plan: SwingReference, t: float, dt: float, state: WalkerState, p: SwingControlParams
 ) -> float:
     """tau_ff + u for the tick [t, t + dt] (steps 1 and 2 of the module docstring)."""
     slope = plan.slope_rad
     th, thd, ph, phd = state
     tau_ff = feedforward_torque(plan, t, dt, th, thd, slope)
-    phi_des, phi_dot_des, _ = plan.reference(t)
+    phi_des, phi_dot_des, _ = plan.reference(t, th, thd)
     e, e_dot = ph - phi_des, phd - phi_dot_des
     horizon = p.correction_horizon
     left = plan.duration - t
@@ -168,11 +234,15 @@ def smooth_torque(
         if not math.isnan(left_measured):
             left = left_measured
     if left > horizon:  # the plan's state one horizon ahead
-        phi_end, phi_dot_end, _ = plan.reference(t + horizon)
+        phi_end, phi_dot_end, _ = plan.reference(
+            t + horizon, *_stance_ahead(th, thd, horizon, slope)
+        )
         target, target_dot = phi_end, phi_dot_end
     else:  # the strike state, when the strike comes
         horizon = max(left, dt)
-        phi_end, phi_dot_end, _ = plan.reference(t + horizon)
+        phi_end, phi_dot_end, _ = plan.reference(
+            t + horizon, *_stance_ahead(th, thd, horizon, slope)
+        )
         target, target_dot = plan.phi_strike, 0.0
     # Following the plan from its own state, phi would end at phi_end; from the measured state it
     # ends e + horizon e' further (double-integrator error propagation).
@@ -182,7 +252,7 @@ def smooth_torque(
 
 
 def tick_torque(
-    plan: SwingPlan,
+    plan: SwingReference,
     t: float,
     dt: float,
     state: WalkerState,
@@ -254,13 +324,18 @@ class SwingController:
     """The swing controller node's core: one plan per step command, one torque per tick. The
     torque is a function of the plan, the tick and the measured state only (no state carried
     from tick to tick), so a restarted controller, the ROS node and the in-process loop answer
-    the same tick alike."""
+    the same tick alike. With the ``clearance`` planner the swing after a strike follows the
+    approach constraint, planned at the first tick after the strike from its measured state
+    (``approach_torque``; ``active`` stays False until the next step's plan, as the protocol
+    expects of a swing whose strike was seen)."""
 
     def __init__(self, params: SwingControlParams) -> None:
         self.params = params
-        self.plan: SwingPlan | None = None
+        self.plan: SwingReference | None = None
         self.t_mid = 0.0
         self.active = False
+        self.approach: SwingReference | None = None
+        self.approach_due = False  # a strike was seen: plan the approach at the next tick
 
     def plan_step(
         self,
@@ -271,24 +346,48 @@ class SwingController:
         t_mid: float,
         measured_phi: float,
         measured_phi_dot: float,
-    ) -> SwingPlan:
+    ) -> SwingReference:
         """Plan the swing of ``step`` from its mid-stance (time ``t_mid``) to the strike."""
-        self.plan = plan_swing(
-            step, measured_phi, measured_phi_dot, phi_strike, theta_dot_mid, slope_est_rad
+        self.plan = make_plan(
+            self.params.planner,
+            step,
+            measured_phi,
+            measured_phi_dot,
+            phi_strike,
+            theta_dot_mid,
+            slope_est_rad,
         )
         self.t_mid = t_mid
         self.active = True
+        self.approach, self.approach_due = None, False
         return self.plan
 
     def on_strike(self) -> None:
         self.active = False
+        self.approach, self.approach_due = None, self.params.planner == "clearance"
 
     def torque(self, t: float, dt: float, measured: WalkerState) -> float:
         if not self.active or self.plan is None:
-            return 0.0
+            return self.approach_torque(t, dt, measured)
         return tick_torque(
             self.plan, t - self.t_mid, dt, measured, self.plan.slope_rad, self.params
         )
+
+    def approach_torque(self, t: float, dt: float, measured: WalkerState) -> float:
+        """Between a strike and the next mid-stance: the torque that tracks the approach
+        constraint (``clearance``; planned from the first measured state after the strike, on
+        the slope of the last plan), zero with the ``cubic`` planner or without an approach."""
+        if not self.approach_due:
+            return 0.0
+        if self.approach is None:
+            slope = self.plan.slope_rad if self.plan is not None else 0.0
+            step = self.plan.step + 1 if self.plan is not None else 0
+            self.approach = plan_approach(step, *measured, slope, self.params.pass_rate)
+            if self.approach is None:  # (a state from before the strike: try the next one)
+                return 0.0
+        tau = smooth_torque(self.approach, 0.0, dt, measured, self.params)
+        limit = self.params.torque_limit
+        return max(-limit, min(limit, tau))
 
 
 def prepare() -> None:

@@ -26,8 +26,11 @@ class SwingPlan:
     theta_dot_mid: float
     slope_rad: float  # slope the plan was made for (the estimate)
 
-    def reference(self, t: float) -> tuple[float, float, float]:
-        """(phi_des, phi_dot_des, phi_ddot_des) at time ``t`` after mid-stance."""
+    def reference(
+        self, t: float, theta: float = 0.0, theta_dot: float = 0.0
+    ) -> tuple[float, float, float]:
+        """(phi_des, phi_dot_des, phi_ddot_des) at time ``t`` after mid-stance (a function of time
+        only: the stance state is not used)."""
         if t >= self.duration:
             return self.phi_strike, 0.0, 0.0
         t = max(t, 0.0)

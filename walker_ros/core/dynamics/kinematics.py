@@ -20,6 +20,11 @@ from walker_ros.core.dynamics.state import WalkerState
 CLEARANCE_TRIM = 0.05
 
 
+#: A swing foot this far (leg lengths) below the ground line is a dip, a trip in the robustness
+#: statistics; below it is the integration's rounding at the two zeros of a swing (strike, start).
+DIP_TOLERANCE = 1e-6
+
+
 class Point(NamedTuple):
     x: float
     z: float
@@ -36,6 +41,15 @@ def swing_foot_height(theta, phi):
     (floats or arrays). Zero at phi = 0 (mid-stance scuffing, ignored by the model) and at
     phi = 2 theta (heel strike)."""
     return np.cos(theta) - np.cos(theta - phi)
+
+
+def foot_height_over_ground(theta, phi, vertex_rad=0.0):
+    """Height of the swing foot above the ground it is over, in leg lengths (floats or arrays):
+    ahead of the stance foot (phi < 0) the stance's slope line, behind it (phi > 0) the line of the
+    previous stance, whose slope is ``vertex_rad`` less (the slope change at the stance foot,
+    new minus old; theta there is theta - vertex_rad). Both lines go through the stance foot."""
+    behind = np.cos(theta - vertex_rad) - np.cos(theta - vertex_rad - phi)
+    return np.where(np.asarray(phi) > 0.0, behind, swing_foot_height(theta, phi))
 
 
 def min_clearance_ahead(

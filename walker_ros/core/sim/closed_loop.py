@@ -34,8 +34,10 @@ from walker_ros.core.control.slope_estimator import (
     SlopeEstimatorParams,
     measurement_variance_for,
 )
+from walker_ros.core.control.swing_constraint import start_swing_state
 from walker_ros.core.control.swing_control import SwingController, SwingControlParams
 from walker_ros.core.dynamics.energy import cost_of_transport, push_off_work
+from walker_ros.core.dynamics.kinematics import DIP_TOLERANCE
 from walker_ros.core.dynamics.state import WalkerState
 from walker_ros.core.gait.initial_state import mid_stance_swing_state
 from walker_ros.core.gait.step_map import step_length
@@ -101,6 +103,7 @@ class StepRecord:
     step_length: float = math.nan
     min_foot_clearance: float = math.nan
     max_foot_dip: float = 0.0
+    min_foot_height: float = math.nan  # least swing-foot height, previous strike to this strike
     strike_time: float = math.nan
     saturated: bool = False
     mode: str = ""
@@ -131,7 +134,9 @@ def initial_simulator(
     scn: Scenario, cfg: LoopConfig, start: tuple[float, float, float] | None = None
 ) -> WalkerSimulator:
     """The walker at mid-stance 0 of ``scn`` (its gait, or its initial velocity; or ``start`` =
-    (theta', phi, phi') at mid-stance 0 if given), with the scenario's disturbances scheduled."""
+    (theta', phi, phi') at mid-stance 0 if given), with the scenario's disturbances scheduled.
+    A controlled walker with the ``clearance`` swing starts with its legs passing on the swing
+    constraint (``swing_constraint.start_swing_state``; the stance is that of the gait)."""
     slope0 = scn.terrain.slope_at_step(0)
     if start is not None:
         theta_dot_0, phi_0, phi_dot_0 = start
@@ -139,6 +144,8 @@ def initial_simulator(
         theta_dot_0, phi_0, phi_dot_0 = mid_stance_swing_state(
             slope0, scn.theta_dot_mid_0, cfg.supervisor.flat_slope_threshold_rad
         )
+        if scn.control != "passive" and scn.swing_planner == "clearance":
+            phi_0, phi_dot_0 = start_swing_state(theta_dot_0, cfg.swing.pass_rate)
     sim = WalkerSimulator.at_mid_stance(theta_dot_0, phi_0, phi_dot_0, scn.terrain)
     for d in scn.disturbances:
         sim.schedule_impulse_at_step(d.step, d.impulse)
@@ -176,7 +183,7 @@ def run_scenario(
         )
     estimator = SlopeEstimator(est_params)
     supervisor = GaitSupervisor(supervisor_params_for(scn, cfg))
-    swing = SwingController(cfg.swing)
+    swing = SwingController(replace(cfg.swing, planner=scn.swing_planner))
     controlled = scn.control != "passive"
     # the joint state reaches the stack's swing controller in SI units and is read back
     joints = SiJoints.of_robot(cfg.leg_length_m, cfg.gravity_m_s2)
@@ -189,6 +196,8 @@ def run_scenario(
             flat_slope_threshold_rad=cfg.supervisor.flat_slope_threshold_rad,
             push_off_at_contact=scn.push_off_at_contact,
             push_off_max=dclf_params.push_off_max,
+            swing_planner=scn.swing_planner,
+            pass_rate=cfg.swing.pass_rate,
         ),
         outputs.append,
     )
@@ -291,6 +300,7 @@ def run_scenario(
                 row.step_length = step_length(strike.before.phi)
                 row.min_foot_clearance = strike.min_foot_clearance
                 row.max_foot_dip = strike.max_foot_dip
+                row.min_foot_height = strike.min_foot_height
                 row.strike_time = strike.time
             elif isinstance(out, FallEvent):
                 fell, fall_reason = True, out.reason.value
@@ -361,6 +371,12 @@ def summarize(
         ),
         "steps_with_foot_dip": sum(1 for r in done if r.max_foot_dip > 0.0),
         "max_foot_dip": max((r.max_foot_dip for r in done), default=0.0),
+        "min_foot_height": min(
+            (r.min_foot_height for r in done if not math.isnan(r.min_foot_height)),
+            default=math.nan,
+        ),
+        "steps_below_ground": sum(1 for r in done if r.min_foot_height < -DIP_TOLERANCE),
+        "swing_planner": scn.swing_planner,
         "control_rate_hz": cfg.control_rate_hz,
     }
 

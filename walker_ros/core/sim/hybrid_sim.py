@@ -20,7 +20,11 @@ from walker_ros.core.dynamics.energy import hip_work_tick
 from walker_ros.core.dynamics.guards import Event, admissibility_margin, watch
 from walker_ros.core.dynamics.impact import heel_strike, hip_impulse
 from walker_ros.core.dynamics.integrator import DEFAULT_MAX_SUBSTEP, integrate
-from walker_ros.core.dynamics.kinematics import max_dip_ahead, min_clearance_ahead
+from walker_ros.core.dynamics.kinematics import (
+    foot_height_over_ground,
+    max_dip_ahead,
+    min_clearance_ahead,
+)
 from walker_ros.core.dynamics.state import WalkerState
 from walker_ros.core.dynamics.terrain import SlopeProfile
 
@@ -57,6 +61,7 @@ class FootStrikeEvent:
     new_slope_rad: float  # slope of the next stance
     min_foot_clearance: float  # see WalkerSimulator docs; nan if the foot never passed ahead
     max_foot_dip: float = 0.0  # see WalkerSimulator docs; 0 if the foot never was below ahead
+    min_foot_height: float = math.nan  # see WalkerSimulator docs
 
 
 @dataclass(frozen=True)
@@ -98,6 +103,13 @@ class WalkerSimulator:
     the interval the clearance leaves out (``kinematics.max_dip_ahead``; the paper's Fig. 13).
     The model lets the foot pass there (like the mid-stance scuffing); 0 if it never is below.
 
+    ``min_foot_height`` is the least swing-foot height above the ground (leg lengths) over the
+    whole swing, from the previous strike (or the start) to this strike, at every integrator
+    sub-step: negative where the foot went below the ground anywhere, behind or ahead, before or
+    after mid-stance (about -1e-16 from rounding at the strike and the start, where it is zero).
+    The ground behind the stance foot is the previous stance's slope, ahead of it this stance's
+    (``kinematics.foot_height_over_ground``; the slope changes at the stance foot).
+
     With ``pause_at_contact`` the simulator stops when the swing foot touches the ground and
     reports a ``ContactEvent`` (phase ``AT_CONTACT``); ``resolve_contact(push_off)`` then applies
     the impact with that push-off, and the rest of that control tick runs with zero hip torque,
@@ -116,6 +128,9 @@ class WalkerSimulator:
     pending_timed_impulses: list[tuple[float, float]] = field(default_factory=list)
     # sub-step traces of the swing so far this step, with the time each segment started
     _swing_traces: list[tuple[float, np.ndarray]] = field(default_factory=list)
+    # ... and of the swing from the last strike to mid-stance (for min_foot_height)
+    _approach_traces: list[np.ndarray] = field(default_factory=list)
+    vertex_rad: float = 0.0  # slope change at the stance foot (this stance's minus the last)
     hip_work_step: float = 0.0  # |hip work| since the last mid-stance (m g l), see energy.py
     last_step_hip_work: float = 0.0  # hip work of the step that ended at the last mid-stance
     _events_cache: tuple | None = field(default=None, repr=False, compare=False)
@@ -160,6 +175,8 @@ class WalkerSimulator:
         self.fallen = None
         self.pending_timed_impulses = []
         self._swing_traces = []
+        self._approach_traces = []
+        self.vertex_rad = 0.0
         self.hip_work_step = 0.0
         self.last_step_hip_work = 0.0
         self._events_cache = None
@@ -213,8 +230,11 @@ class WalkerSimulator:
                 record=True,
             )
             trace = res.trace
-            if self.phase is Phase.TO_STRIKE and trace is not None and len(trace):
-                self._swing_traces.append((self.time, trace))
+            if trace is not None and len(trace):
+                if self.phase is Phase.TO_STRIKE:
+                    self._swing_traces.append((self.time, trace))
+                else:
+                    self._approach_traces.append(trace)
             self.hip_work_step += hip_work_tick(tau, self.state.phi, res.state.phi)
             self.state = res.state
             if res.event is None:
@@ -304,6 +324,13 @@ class WalkerSimulator:
             # Keep the stance leg's angle to gravity (theta - slope) continuous across the change.
             after = after._replace(theta=after.theta + new_slope - old_slope)
         clearance, dip = self._clearance(self.time)
+        traces = self._approach_traces + [tr for _, tr in self._swing_traces]
+        vertex = self.vertex_rad
+        least = (
+            min(float(np.min(foot_height_over_ground(tr[:, 1], tr[:, 3], vertex))) for tr in traces)
+            if traces
+            else math.nan
+        )
         event = FootStrikeEvent(
             step=self.step,
             time=self.time,
@@ -314,11 +341,14 @@ class WalkerSimulator:
             new_slope_rad=new_slope,
             min_foot_clearance=clearance,
             max_foot_dip=dip,
+            min_foot_height=least,
         )
         self.state = after
         self.phase = Phase.TO_MID_STANCE
         self.push_off = 0.0
         self._swing_traces = []
+        self._approach_traces = []
+        self.vertex_rad = new_slope - old_slope
         return event
 
     def _mid_stance_reached(self) -> list[SimEvent]:

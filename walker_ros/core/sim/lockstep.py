@@ -53,8 +53,17 @@ from collections import Counter
 from collections.abc import Callable
 from dataclasses import dataclass
 
-from walker_ros.core.control.swing_control import feedforward_torque, time_to_strike
-from walker_ros.core.control.swing_planner import SwingPlan, plan_swing
+from walker_ros.core.control.swing_constraint import (
+    DEFAULT_PASS_RATE,
+    DEFAULT_PLANNER,
+    start_swing_state,
+)
+from walker_ros.core.control.swing_control import (
+    SwingReference,
+    feedforward_torque,
+    make_plan,
+    time_to_strike,
+)
 from walker_ros.core.dynamics.state import WalkerState
 from walker_ros.core.gait.initial_state import mid_stance_swing_state
 from walker_ros.core.sim.hybrid_sim import FallEvent, Phase
@@ -98,6 +107,8 @@ class ProtocolParams:
     flat_slope_threshold_rad: float = 0.0005  # the gait a reset starts in (initial_state)
     push_off_at_contact: bool = False  # pause at each contact for its push-off (robust default)
     push_off_max: float = 0.6  # largest push-off answer accepted
+    swing_planner: str = DEFAULT_PLANNER  # the swing controller's (late ticks, the reset start)
+    pass_rate: float = DEFAULT_PASS_RATE  # ... and its clearance constraint's (the reset start)
 
     def __post_init__(self) -> None:
         if self.on_fall not in ("stop", "reset"):
@@ -206,7 +217,7 @@ class SimProtocol:
         # progress as the swing controller makes it (step, mid-stance time, plan), the measured
         # state at the last mid-stance, and the late ticks since it
         self.latest_torque: tuple[int, int, bool, float] | None = None
-        self.rt_plan: tuple[int, float, SwingPlan] | None = None
+        self.rt_plan: tuple[int, float, SwingReference] | None = None
         self.rt_mid: tuple[int, float, WalkerState] | None = None
         self.late_ticks_step = 0
         self.impulse_per_step: dict[int, float] = {}  # total |impulse| accepted, by step
@@ -293,7 +304,9 @@ class SimProtocol:
         controller holds for this step (the tick average of the plan's computed torque, eq. 4
         solved for tau along phi_des, at the measured stance state: ``feedforward_torque``), or
         zero where the controller itself answers zero (no plan for this step yet, or its strike
-        has happened).
+        has happened; with the ``clearance`` swing the controller answers the approach after a
+        strike, which a late tick there does not reproduce: it is passive, and the next answer
+        corrects it).
 
         Why this and not the last answer: the answer of tick n is tau_ff,n + u_n (``tick_torque``);
         held into tick n+1 it is off the plan by tau_ff,n+1 - tau_ff,n + u_n, i.e. one tick of
@@ -408,6 +421,8 @@ class SimProtocol:
         td, phi, phi_dot = mid_stance_swing_state(
             sim.terrain.slope_at_step(step), None, self.p.flat_slope_threshold_rad
         )
+        if self.p.controlled and self.p.swing_planner == "clearance":
+            phi, phi_dot = start_swing_state(td, self.p.pass_rate)
         sim.restart_at_mid_stance(step, self.runner.tick_end, td, phi, phi_dot)
         self.tau = 0.0
         self.emit(Note("warn", f"reset: walking again from mid-stance {step}"))
@@ -463,8 +478,14 @@ class SimProtocol:
                 if plan_inputs is not None and mid is not None and mid[0] == step:
                     phi_strike, theta_dot_mid, slope_est = plan_inputs
                     try:  # the plan the swing controller makes (swing_controller_node)
-                        plan = plan_swing(
-                            step, mid[2].phi, mid[2].phi_dot, phi_strike, theta_dot_mid, slope_est
+                        plan = make_plan(
+                            self.p.swing_planner,
+                            step,
+                            mid[2].phi,
+                            mid[2].phi_dot,
+                            phi_strike,
+                            theta_dot_mid,
+                            slope_est,
                         )
                         self.rt_plan = (step, mid[1], plan)
                     except ValueError:  # the controller cannot plan it either: no plan

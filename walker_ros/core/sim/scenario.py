@@ -14,12 +14,19 @@ Keys (all optional except ``steps``)::
     control: dclf                  # dclf | passive
     push_off: contact              # contact | mid_stance (default: contact with robust,
                                    # mid_stance with the paper's references)
+    swing_planner: clearance       # clearance | cubic (see below)
 
 ``reference: robust`` (the default) is the walker that keeps walking when the ground changes in
 either direction (README "Robust walking"): the push-off of each step is chosen at its contact,
 with the ground just measured (``dclf.contact_push_off``). ``eq21``, ``exact`` and ``fixed`` are
 the paper's walker (sec. 3.5) with the push-off chosen at mid-stance, unchanged; the paper
 scenario files name theirs.
+
+``swing_planner: clearance`` (the default) is the swing-leg constraint that keeps the swing foot
+above the ground from strike to strike (``swing_constraint``); the walk then starts at mid-stance
+with the legs passing on that constraint (phi = 0). ``cubic`` is the paper's swing plan (sec. 3.3,
+passive from the strike to mid-stance), whose foot may dip below the ground (its Fig. 13): the
+paper scenario files select it.
 
 Files are read as UTF-8 text of at most ``MAX_FILE_BYTES`` with a YAML loader that constructs no
 objects (``yaml.SafeLoader``) and refuses anchors and aliases (a "billion laughs" alias bomb
@@ -47,6 +54,7 @@ from typing import Any
 import yaml
 
 from walker_ros.core.control.gait_supervisor import REFERENCE_MODES
+from walker_ros.core.control.swing_constraint import DEFAULT_PLANNER, PLANNERS
 from walker_ros.core.dynamics.terrain import SlopeProfile
 
 CONTROL_MODES = ("dclf", "passive")
@@ -70,6 +78,7 @@ _KEYS = {
     "theta_dot_ref",
     "control",
     "push_off",
+    "swing_planner",
 }
 
 
@@ -95,6 +104,7 @@ class Scenario:
     theta_dot_ref: float | None
     control: str
     push_off_at_contact: bool = False  # choose each push-off at its contact (``push_off``)
+    swing_planner: str = DEFAULT_PLANNER  # ``swing_control.PLANNERS``
 
     def with_overrides(
         self, lambda_: float | None = None, steps: int | None = None, passive: bool = False
@@ -254,6 +264,11 @@ def parse_scenario(data: Any, name: str = "scenario") -> Scenario:
         raise ScenarioError(
             f"scenario key 'push_off': expected one of {PUSH_OFF_TIMINGS}, got {timing!r}"
         )
+    planner = data.get("swing_planner", DEFAULT_PLANNER)
+    if planner not in PLANNERS:
+        raise ScenarioError(
+            f"scenario key 'swing_planner': expected one of {PLANNERS}, got {_short(planner)}"
+        )
     return Scenario(
         name=_text(data["name"], "name") if "name" in data else name,
         steps=steps,
@@ -265,6 +280,7 @@ def parse_scenario(data: Any, name: str = "scenario") -> Scenario:
         theta_dot_ref=tdr,
         control=control,
         push_off_at_contact=timing == "contact",
+        swing_planner=planner,
     )
 
 

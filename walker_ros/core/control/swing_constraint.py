@@ -1,0 +1,189 @@
+"""Swing-leg virtual constraint that keeps the swing foot above the ground from strike to strike.
+
+The paper's swing plan (``swing_planner``, sec. 3.3) is a cubic in time from mid-stance to the
+commanded strike angle; it does not look at the stance leg, and the foot goes below the ground line
+on most steps of rough terrain (the paper's Fig. 13 shows such dips), as does the passive swing
+from the strike to mid-stance. Here the swing leg instead follows a *virtual constraint* on the
+stance angle theta, the phase variable: phi = phi_des(theta), in the style of hybrid zero dynamics
+(E. R. Westervelt, J. W. Grizzle, D. E. Koditschek, "Hybrid zero dynamics of planar biped
+walkers", IEEE Trans. Autom. Control 48(1), 2003; E. R. Westervelt, J. W. Grizzle, C. Chevallereau,
+J. H. Choi, B. Morris, "Feedback Control of Dynamic Bipedal Robot Locomotion", CRC Press, 2007,
+ch. 5-6: outputs y = q_a - h_d(theta) of a monotone phase variable, driven to zero by the actuated
+joint). With the swing-leg mass -> 0 the stance motion theta'' = sin(theta - gamma) (eq. 4) does
+not see the swing leg, so the constraint changes neither the DCLF law's numbers (phi_k-, eq. 16)
+nor the step timing: only the swing path and the hip torque.
+
+**Where the foot is above the ground.** The foot height is h = cos(theta) - cos(theta - phi)
+(``kinematics.swing_foot_height``), and h >= 0 iff phi (phi - 2 theta) >= 0. Writing
+
+    phi_des(theta) = 2 theta + m(theta),
+
+h >= 0 along the constraint iff m >= 0 where theta > 0 (the foot behind, or ahead once phi < 0)
+and m <= 0 where theta < 0 (with phi_des <= 0 there); the legs can pass only at theta = 0, so
+m(0) = phi_des(0) = 0 on a step that starts at a strike. Near mid-stance
+h = cos(theta) (1 - cos m) + sin(theta) sin(m) ~ m'(0) theta^2: the slope m'(0) is the margin.
+
+**Shape.** Each half of the step is one factor that has the sign by construction times the
+exponential of a polynomial (positive for any coefficients):
+
+    m(theta) = sigma theta (theta - a) exp(r(theta)) + b (a - theta) / a,
+
+- *approach* (strike to mid-stance, theta in [0, a], sigma = -1, b = 0): planned at the first
+  control tick after the strike from the measured state (theta_a, theta'_a, phi_a, phi'_a), so
+  that the plan starts where the leg is: m(theta_a) = m_a = phi_a - 2 theta_a (>= 0: the impact
+  gives phi'+ - 2 theta'+ = -(1 + cos phi-) theta'+ > 0, eq. 8) and
+  m'(theta_a) = s_a = phi'_a / theta'_a - 2 (< 0). The root a = theta_a + m_a / (-s_a) >= theta_a
+  (the strike angle, extrapolated) makes m(theta_a) = m_a hold with exp(r(theta_a)) = -s_a /
+  theta_a, and m'(theta_a) = s_a with r'(theta_a) = -1 / theta_a; at mid-stance m(0) = 0,
+  m'(0) = c (exp(r(0)) = c / a) and m''(0) = 0 (r'(0) = 1 / a): four conditions, r cubic
+  (Hermite).
+- *to the strike* (mid-stance to strike, theta in [a, 0] with a = theta_k- = phi_k- / 2 < 0,
+  sigma = +1): planned at mid-stance from the measured (phi_0, phi'_0), like the cubic:
+  m(0) = b = min(phi_0, 0) (the foot already ahead is allowed, one behind is not: from there the
+  legs would pass with theta < 0 and the foot would dip), m'(0) = phi'_0 / theta'_0 - 2 (at least
+  ``MIN_SLOPE``), m''(0) = 0, and at the strike m(a) = 0, m'(a) = -2 so that
+  phi' = (2 + m') theta' = 0 there: the strike state (phi_k-, 0) that the strike aim expects
+  (``swing_control.aim_strike``). Three conditions, r quadratic. Both terms of m are <= 0 on
+  (a, 0), so is m.
+
+The mid-stance slope c of the approach is chosen so that the legs pass at the relative rate
+phi' - 2 theta' = c theta'_mid = -``pass_rate``, with theta'_mid the mid-stance speed the
+measured stance energy gives. That rate is what a push at mid-stance can take: an impulse p
+there changes theta' by -p and leaves phi' (phi = 0, ``impact.hip_impulse``), so right after it
+phi' - 2 theta' = -pass_rate + 2 p, and the foot stays above the ground iff p <= pass_rate / 2.
+
+**Torque.** Along the constraint phi_des' = (2 + m') theta' and
+phi_des'' = m'' theta'^2 + (2 + m') theta'' with theta'' = sin(theta - gamma) (chain rule; eq. 4,
+first line); ``swing_control`` turns this reference into the same computed torque (eq. 4's phi''
+line), tick feed-forward, horizon correction and strike aim as the cubic's.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from walker_ros.core.gait.step_map import time_mid_to_strike
+
+#: The swing plans (``swing_control.make_plan``): this constraint (the default) and the paper's
+#: cubic in time (``swing_planner``).
+PLANNERS = ("clearance", "cubic")
+DEFAULT_PLANNER = "clearance"
+
+#: Default relative rate phi' - 2 theta' at which the legs pass at mid-stance (dimensionless,
+#: 1 / sqrt(l / g)): a push at mid-stance up to half of it leaves the foot above the ground.
+DEFAULT_PASS_RATE = 0.2
+
+#: Least mid-stance slope m'(0) of a plan to the strike (a measured phi'_0 / theta'_0 - 2 below
+#: it means the foot is already going below the ground: the plan then pulls it back up).
+MIN_SLOPE = 1e-3
+
+
+@dataclass(frozen=True)
+class ClearancePlan:
+    """phi_des(theta) = 2 theta + m(theta) (module docstring); ``reference`` as ``SwingPlan``'s."""
+
+    step: int
+    phi_strike: float  # 2 a for a plan to the strike; nan for an approach
+    duration: float  # predicted time from mid-stance to the strike (inf for an approach)
+    theta_dot_mid: float
+    slope_rad: float  # slope the plan was made for (the estimate): theta'' = sin(theta - slope)
+    sigma: float
+    root: float  # a
+    r: tuple[float, float, float, float]  # r(theta) = r0 + r1 theta + r2 theta^2 + r3 theta^3
+    offset: float = 0.0  # b = m(0)
+
+    def m(self, theta: float) -> tuple[float, float, float]:
+        """(m, m', m'') at ``theta``."""
+        r0, r1, r2, r3 = self.r
+        a, sg = self.root, self.sigma
+        r = r0 + theta * (r1 + theta * (r2 + theta * r3))
+        dr = r1 + theta * (2.0 * r2 + 3.0 * theta * r3)
+        ddr = 2.0 * r2 + 6.0 * theta * r3
+        e = math.exp(r)
+        s = sg * theta * (theta - a)
+        ds = sg * (2.0 * theta - a)
+        ddm = (2.0 * sg + 2.0 * ds * dr + s * (ddr + dr * dr)) * e
+        return s * e + self.offset * (a - theta) / a, (ds + s * dr) * e - self.offset / a, ddm
+
+    def phi_des(self, theta: float) -> float:
+        return 2.0 * theta + self.m(theta)[0]
+
+    def reference(self, t: float, theta: float, theta_dot: float) -> tuple[float, float, float]:
+        """(phi_des, phi_des', phi_des'') at stance state (theta, theta'); ``t`` is not used (the
+        phase is theta)."""
+        m, dm, ddm = self.m(theta)
+        theta_ddot = math.sin(theta - self.slope_rad)
+        return (
+            2.0 * theta + m,
+            (2.0 + dm) * theta_dot,
+            ddm * theta_dot * theta_dot + (2.0 + dm) * theta_ddot,
+        )
+
+
+def mid_stance_speed(theta: float, theta_dot: float, slope_rad: float) -> float:
+    """theta' at theta = 0 on the stance of this energy (eq. 4 conserves theta'^2 / 2 +
+    cos(theta - slope)); nan if the stance does not get there."""
+    sq = theta_dot * theta_dot + 2.0 * (math.cos(theta - slope_rad) - math.cos(slope_rad))
+    return -math.sqrt(sq) if sq > 0.0 else math.nan
+
+
+def plan_approach(
+    step: int,
+    theta: float,
+    theta_dot: float,
+    phi: float,
+    phi_dot: float,
+    slope_rad: float,
+    pass_rate: float = DEFAULT_PASS_RATE,
+) -> ClearancePlan | None:
+    """The constraint from the measured state after a strike to mid-stance; None where there is
+    no approach to plan (at or past mid-stance, or a stance that does not reach it)."""
+    if not (theta > 0.0 and theta_dot < 0.0 and pass_rate > 0.0):
+        return None
+    td_mid = mid_stance_speed(theta, theta_dot, slope_rad)
+    if math.isnan(td_mid):
+        return None
+    c = pass_rate / -td_mid
+    m_a = max(phi - 2.0 * theta, 0.0)
+    s_a = min(phi_dot / theta_dot - 2.0, -MIN_SLOPE)
+    a = theta + m_a / -s_a
+    # r: r(0) = ln(c / a), r'(0) = 1 / a, r(theta_a) = ln(-s_a / theta_a), r'(theta_a) = -1/theta_a
+    r0, r1 = math.log(c / a), 1.0 / a
+    big_a = math.log(-s_a / theta) - r0 - r1 * theta
+    big_b = -1.0 / theta - r1
+    r3 = (big_b * theta - 2.0 * big_a) / theta**3
+    r2 = (3.0 * big_a - big_b * theta) / theta**2
+    return ClearancePlan(step, math.nan, math.inf, td_mid, slope_rad, -1.0, a, (r0, r1, r2, r3))
+
+
+def plan_to_strike(
+    step: int,
+    phi_0: float,
+    phi_dot_0: float,
+    phi_strike: float,
+    theta_dot_mid: float,
+    slope_rad: float,
+) -> ClearancePlan:
+    """The constraint from mid-stance (measured phi_0, phi'_0; theta'_mid) to the strike at
+    ``phi_strike`` (< 0) with phi' = 0 there. Same inputs as ``swing_planner.plan_swing``."""
+    duration = time_mid_to_strike(theta_dot_mid, phi_strike, slope_rad)
+    if not (duration > 0.0 and phi_strike < 0.0 and theta_dot_mid < 0.0):
+        raise ValueError("the stance leg does not reach the commanded strike angle")
+    a = 0.5 * phi_strike
+    b = max(min(phi_0, 0.0), -1.5 * -a)  # ahead allowed (down to 1.5 |a|: exp(r(a)) > 0 below)
+    c = max(phi_dot_0 / theta_dot_mid - 2.0, MIN_SLOPE)
+    # m'(0) = |a| e^r(0) + b / |a| = c;  m'(a) = -|a| e^r(a) + b / |a| = -2  (sigma = +1, a < 0)
+    e0 = max(c - b / -a, MIN_SLOPE) / -a
+    ea = (2.0 + b / -a) / -a
+    r0, r1 = math.log(e0), 1.0 / a  # r'(0) = 1 / a: m''(0) = 0
+    r2 = (math.log(ea) - r0 - r1 * a) / (a * a)
+    return ClearancePlan(
+        step, phi_strike, duration, theta_dot_mid, slope_rad, 1.0, a, (r0, r1, r2, 0.0), b
+    )
+
+
+def start_swing_state(theta_dot_0: float, pass_rate: float = DEFAULT_PASS_RATE) -> tuple:
+    """(phi_0, phi'_0) of a walk that starts at mid-stance on the constraint: the legs passing,
+    phi = 0, at phi' - 2 theta' = -pass_rate."""
+    return 0.0, 2.0 * theta_dot_0 - pass_rate
