@@ -63,7 +63,7 @@ def test_foot_above_the_ground_along_the_constraint_for_any_plan(seed):
 def test_end_conditions():
     for th, thd, ph, phd, app, strike in _random_plans(100, 4):
         # the approach starts where the leg is, at its rate (unless it was below: clamped)
-        m, dm, ddm = app.m(th)
+        m, dm, _ = app.m(th)
         assert m == pytest.approx(max(ph - 2 * th, 0.0), abs=1e-12)
         assert dm == pytest.approx(min(phd / thd - 2.0, -1e-3), rel=1e-9, abs=1e-12)
         # the legs pass at mid-stance, at the rate pass_rate (c = pass_rate / |theta'_mid|)
@@ -82,7 +82,7 @@ def test_derivatives_against_differences():
     for _, _, _, _, app, strike in _random_plans(30, 5):
         for plan, lo, hi in ((app, 0.0, app.root), (strike, strike.root, 0.0)):
             for x in np.linspace(lo, hi, 7)[1:-1]:
-                m, dm, ddm = plan.m(x)
+                _, dm, ddm = plan.m(x)
                 assert dm == pytest.approx(
                     (plan.m(x + h)[0] - plan.m(x - h)[0]) / (2 * h), rel=1e-6, abs=1e-7
                 )

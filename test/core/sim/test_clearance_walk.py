@@ -154,15 +154,15 @@ def _valley(rows):
     [
         random_terrain(7, TerrainSpec(steps=40)),
         random_terrain(8, TerrainSpec(steps=40, slope_min=-0.04, slope_max=0.05)),
-        {"steps": 36, "slope_profile": _profile([0.03 if (k // 3) % 2 else -0.01 for k in range(37)]),
-         "disturbances": _pushes(36)},
-        {"steps": 40, "slope_profile": _profile([0.005 + 0.025 * math.sin(0.3 * k) for k in range(41)]),
-         "disturbances": _pushes(40)},
+        {"steps": 36, "disturbances": _pushes(36),
+         "slope_profile": _profile([0.03 if (k // 3) % 2 else -0.01 for k in range(37)])},
+        {"steps": 40, "disturbances": _pushes(40),
+         "slope_profile": _profile([0.005 + 0.025 * math.sin(0.3 * k) for k in range(41)])},
     ],
     ids=["random_7", "random_wide_8", "alternating", "sinusoid"],
 )  # fmt: skip
 def test_rough_terrain_dips_only_where_the_geometry_forces_it(data):
-    res, done = _check_walk(data)
+    _, done = _check_walk(data)
     valley = _valley(done)
     for r, v in zip(done, valley, strict=True):
         if not v:
