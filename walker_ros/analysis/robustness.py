@@ -7,8 +7,10 @@ The walkers:
 - ``eq21``: the paper's DCLF walker (reference eq. 21, push-off chosen at mid-stance);
 - ``robust``: the default walker (push-off chosen at contact, ``dclf.contact_push_off``).
 
-A swing foot below the ground (``min_foot_height`` < -``DIP_TOLERANCE`` l on a step: a trip) ends
-a run as a fall does, in every statistic here (``walked``): reason ``trip``, at that step.
+A swing foot deeper below the ground than the terrain corner under the stance foot forces
+(``kinematics.is_trip``: ``min_foot_height`` < -(``allowed_dip`` + ``DIP_TOLERANCE``) l on a step, a
+trip; the allowance is 0 except at a valley) ends a run as a fall does, in every statistic here
+(``walked``): reason ``trip``, at that step.
 
 Every run is the integrated closed loop (``closed_loop.run_scenario``, the numbers walker_sim
 gives), in chunks that the local process pool or a Dask cluster run (``sweep.run_chunks``); the
@@ -23,7 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-from walker_ros.core.dynamics.kinematics import DIP_TOLERANCE
+from walker_ros.core.dynamics.kinematics import is_trip
 from walker_ros.core.sim.closed_loop import LoopConfig, RunResult, run_scenario
 from walker_ros.core.sim.random_terrain import TerrainSpec, random_terrain
 from walker_ros.core.sim.scenario import parse_scenario
@@ -51,9 +53,10 @@ def as_walker(data: dict, walker: str) -> dict:
 
 def walked(res: RunResult) -> tuple[bool, int, str, int]:
     """(failed, mid-stance before the failure or -1, reason, steps walked) of a run, where a
-    step whose swing foot went below the ground (a trip) is a failure like a fall."""
+    step whose swing foot went deeper below the ground than its corner forces (a trip,
+    ``kinematics.is_trip``) is a failure like a fall."""
     for r in res.rows:
-        if r.min_foot_height < -DIP_TOLERANCE:
+        if is_trip(r.min_foot_height, r.vertex_rad):
             return True, r.step, "trip", r.step
     if res.fell:
         return True, res.rows[-1].step, res.fall_reason, res.summary["steps_walked"]

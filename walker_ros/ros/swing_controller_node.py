@@ -100,7 +100,7 @@ class SwingControllerNode(WalkerNode):
         if len(self.struck) > 64:
             self.struck.discard(min(self.struck))
         if msg.step == self.plan_step:
-            self.swing.on_strike()
+            self.swing.on_strike(msg.time)
             self.reanswer()
 
     def on_joint_state(self, msg: JointState) -> None:

@@ -63,6 +63,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from walker_ros.core.dynamics.kinematics import VALLEY_PASS_SLOPE
 from walker_ros.core.gait.step_map import time_mid_to_strike
 
 #: The swing plans (``swing_control.make_plan``): this constraint (the default) and the paper's
@@ -92,11 +93,14 @@ class ClearancePlan:
     root: float  # a
     r: tuple[float, float, float, float]  # r(theta) = r0 + r1 theta + r2 theta^2 + r3 theta^3
     offset: float = 0.0  # b = m(0)
+    origin: float = 0.0  # the shape is in xi = theta - origin (a valley's pass: ``PassPlan``)
+    base: float = 0.0  # ... plus this constant
 
     def m(self, theta: float) -> tuple[float, float, float]:
         """(m, m', m'') at ``theta``."""
         r0, r1, r2, r3 = self.r
         a, sg = self.root, self.sigma
+        theta = theta - self.origin
         r = r0 + theta * (r1 + theta * (r2 + theta * r3))
         dr = r1 + theta * (2.0 * r2 + 3.0 * theta * r3)
         ddr = 2.0 * r2 + 6.0 * theta * r3
@@ -104,7 +108,8 @@ class ClearancePlan:
         s = sg * theta * (theta - a)
         ds = sg * (2.0 * theta - a)
         ddm = (2.0 * sg + 2.0 * ds * dr + s * (ddr + dr * dr)) * e
-        return s * e + self.offset * (a - theta) / a, (ds + s * dr) * e - self.offset / a, ddm
+        m = s * e + self.offset * (a - theta) / a + self.base
+        return m, (ds + s * dr) * e - self.offset / a, ddm
 
     def phi_des(self, theta: float) -> float:
         return 2.0 * theta + self.m(theta)[0]
@@ -145,8 +150,27 @@ def plan_approach(
     if math.isnan(td_mid):
         return None
     c = pass_rate / -td_mid
-    m_a = max(phi - 2.0 * theta, 0.0)
-    s_a = min(phi_dot / theta_dot - 2.0, -MIN_SLOPE)
+    return _approach_shape(
+        step, theta, phi - 2.0 * theta, phi_dot / theta_dot - 2.0, c, td_mid, slope_rad
+    )
+
+
+def _approach_shape(
+    step: int,
+    theta: float,
+    m_a: float,
+    s_a: float,
+    c: float,
+    td_mid: float,
+    slope_rad: float,
+    origin: float = 0.0,
+    base: float = 0.0,
+) -> ClearancePlan:
+    """The approach shape in xi = theta - ``origin`` (``theta`` here is xi at the plan's start):
+    m = ``base`` + the module docstring's approach through (xi, m_a) with slope s_a there and
+    (0, 0) with slope c, m''(0) = 0."""
+    m_a = max(m_a, 0.0)
+    s_a = min(s_a, -MIN_SLOPE)
     a = theta + m_a / -s_a
     # r: r(0) = ln(c / a), r'(0) = 1 / a, r(theta_a) = ln(-s_a / theta_a), r'(theta_a) = -1/theta_a
     r0, r1 = math.log(c / a), 1.0 / a
@@ -154,7 +178,9 @@ def plan_approach(
     big_b = -1.0 / theta - r1
     r3 = (big_b * theta - 2.0 * big_a) / theta**3
     r2 = (3.0 * big_a - big_b * theta) / theta**2
-    return ClearancePlan(step, math.nan, math.inf, td_mid, slope_rad, -1.0, a, (r0, r1, r2, r3))
+    return ClearancePlan(
+        step, math.nan, math.inf, td_mid, slope_rad, -1.0, a, (r0, r1, r2, r3), 0.0, origin, base
+    )
 
 
 def plan_to_strike(
@@ -187,3 +213,210 @@ def start_swing_state(theta_dot_0: float, pass_rate: float = DEFAULT_PASS_RATE) 
     """(phi_0, phi'_0) of a walk that starts at mid-stance on the constraint: the legs passing,
     phi = 0, at phi' - 2 theta' = -pass_rate."""
     return 0.0, 2.0 * theta_dot_0 - pass_rate
+
+
+# -- the pass at a valley -----------------------------------------------------------------------
+@dataclass(frozen=True)
+class PassPlan:
+    """The constraint at a valley corner of depth ``delta`` (module docstring, "Valleys"): the
+    legs pass at theta_p = -delta / 2 on the straight line m = c (theta - theta_p) + delta, which
+    covers the band |m - delta| < delta where the foot cannot be above the ground, and ``upper``
+    (theta above the band: the approach shape, m >= 2 delta) and ``lower`` (below it: the shape
+    to the strike, m <= 0; None for an approach, the line goes on) join it with m, m', m''
+    continuous."""
+
+    step: int
+    phi_strike: float
+    duration: float
+    theta_dot_mid: float
+    slope_rad: float
+    theta_pass: float
+    delta: float
+    c: float
+    upper: ClearancePlan
+    lower: ClearancePlan | None = None
+
+    def m(self, theta: float) -> tuple[float, float, float]:
+        w = self.delta / self.c
+        if theta >= self.theta_pass + w:
+            return self.upper.m(theta)
+        if self.lower is not None and theta <= self.theta_pass - w:
+            return self.lower.m(theta)
+        return self.c * (theta - self.theta_pass) + self.delta, self.c, 0.0
+
+    def phi_des(self, theta: float) -> float:
+        return 2.0 * theta + self.m(theta)[0]
+
+    def reference(self, t: float, theta: float, theta_dot: float) -> tuple[float, float, float]:
+        """As ``ClearancePlan.reference``."""
+        m, dm, ddm = self.m(theta)
+        theta_ddot = math.sin(theta - self.slope_rad)
+        return (
+            2.0 * theta + m,
+            (2.0 + dm) * theta_dot,
+            ddm * theta_dot * theta_dot + (2.0 + dm) * theta_ddot,
+        )
+
+
+def plan_approach_at_corner(
+    step: int,
+    theta: float,
+    theta_dot: float,
+    phi: float,
+    phi_dot: float,
+    slope_rad: float,
+    vertex_rad: float,
+    pass_rate: float = DEFAULT_PASS_RATE,
+) -> ClearancePlan | PassPlan | None:
+    """``plan_approach`` on a stance whose foot is at a corner ``vertex_rad`` (this stance's slope
+    minus the last one's, ``strike_vertex``): at a valley the ``PassPlan`` through the bisector,
+    passing at a relative slope of at least ``kinematics.VALLEY_PASS_SLOPE``; else the pass at
+    mid-stance."""
+    delta = -vertex_rad
+    plain = plan_approach(step, theta, theta_dot, phi, phi_dot, slope_rad, pass_rate)
+    if plain is None or not delta > 0.0:
+        return plain
+    c = max(pass_rate / -plain.theta_dot_mid, VALLEY_PASS_SLOPE)
+    theta_p = -0.5 * delta
+    origin = theta_p + delta / c
+    if not theta > origin:
+        return plain
+    upper = _approach_shape(
+        step,
+        theta - origin,
+        phi - 2.0 * theta - 2.0 * delta,
+        phi_dot / theta_dot - 2.0,
+        c,
+        plain.theta_dot_mid,
+        slope_rad,
+        origin,
+        2.0 * delta,
+    )
+    return PassPlan(
+        step, math.nan, math.inf, plain.theta_dot_mid, slope_rad, theta_p, delta, c, upper
+    )
+
+
+def plan_to_strike_after_pass(
+    approach: PassPlan,
+    step: int,
+    phi_strike: float,
+    theta_dot_mid: float,
+    slope_rad: float,
+) -> PassPlan:
+    """The plan of a step whose approach passes after mid-stance (a valley): the approach's
+    shape and line, then from the end of the line the module docstring's shape to the strike
+    (b = 0, slope c there), which ends at phi_strike with phi' = 0."""
+    duration = time_mid_to_strike(theta_dot_mid, phi_strike, slope_rad)
+    if not (duration > 0.0 and phi_strike < 0.0 and theta_dot_mid < 0.0):
+        raise ValueError("the stance leg does not reach the commanded strike angle")
+    c, delta = approach.c, approach.delta
+    origin = approach.theta_pass - delta / c
+    a = 0.5 * phi_strike - origin  # the strike in xi = theta - origin
+    if not a < 0.0:
+        raise ValueError("the commanded strike is inside the valley's pass")
+    e0 = c / -a
+    ea = 2.0 / -a
+    r0, r1 = math.log(e0), 1.0 / a
+    r2 = (math.log(ea) - r0 - r1 * a) / (a * a)
+    lower = ClearancePlan(
+        step, phi_strike, duration, theta_dot_mid, slope_rad, 1.0, a, (r0, r1, r2, 0.0), 0.0,
+        origin,
+    )  # fmt: skip
+    return PassPlan(
+        step,
+        phi_strike,
+        duration,
+        theta_dot_mid,
+        slope_rad,
+        approach.theta_pass,
+        delta,
+        c,
+        approach.upper,
+        lower,
+    )
+
+
+def _passive_rate(x: tuple[float, float, float, float], slope_rad: float) -> tuple:
+    th, thd, ph, phd = x
+    s = math.sin(th - slope_rad)
+    return thd, s, phd, math.sin(ph) * (thd * thd - math.cos(th - slope_rad)) + s
+
+
+def _rk4_passive(x: tuple, h: float, slope_rad: float) -> tuple:
+    k1 = _passive_rate(x, slope_rad)
+    k2 = _passive_rate(tuple(a + 0.5 * h * b for a, b in zip(x, k1, strict=True)), slope_rad)
+    k3 = _passive_rate(tuple(a + 0.5 * h * b for a, b in zip(x, k2, strict=True)), slope_rad)
+    k4 = _passive_rate(tuple(a + h * b for a, b in zip(x, k3, strict=True)), slope_rad)
+    return tuple(
+        a + h / 6.0 * (p + 2.0 * q + 2.0 * r + u)
+        for a, p, q, r, u in zip(x, k1, k2, k3, k4, strict=True)
+    )
+
+
+def strike_vertex(
+    theta: float,
+    theta_dot: float,
+    phi: float,
+    phi_dot: float,
+    slope_rad: float,
+    max_back: float,
+    h: float = 0.002,
+    elapsed: float | None = None,
+) -> tuple[float, float]:
+    """(corner, slope): the terrain corner at the stance foot (this stance's slope minus the last
+    one's), from a state measured at most ``max_back`` after the strike with zero hip torque
+    since (the rest of the strike's tick): the passive swing (eq. 4, tau = 0) is integrated
+    back (RK4, steps of at most ``h``) to where the impact relation phi' = (1 - cos phi) theta'
+    (eq. 8) holds, and there phi = 2 (theta - vertex) (eq. 6 with the stance angle carried
+    across the corner: phi - 2 theta = -2 vertex); the slope is ``slope_rad`` or, with
+    ``elapsed``, the new stance's found as below. Corner nan if the relation does not hold
+    within ``max_back``.
+
+    With ``elapsed`` (the time since the strike, known from the strike report) the state is
+    integrated back exactly that long, and the slope of the new stance, which the controller does
+    not know yet, is the one that makes the impact relation hold there (secant iterations from
+    ``slope_rad``): a wrong slope moves the velocities by about its error times ``elapsed``, and
+    the root of the impact relation would move with them."""
+    x: tuple = (theta, theta_dot, phi, phi_dot)
+
+    def g(x: tuple) -> float:
+        return x[3] - (1.0 - math.cos(x[2])) * x[1]
+
+    if elapsed is not None and 0.0 <= elapsed <= max_back:
+        n_e = max(1, math.ceil(elapsed / h))
+
+        def back(slope: float) -> tuple:
+            y = x
+            for _ in range(n_e):
+                y = _rk4_passive(y, -elapsed / n_e, slope)
+            return y
+
+        s0, s1 = slope_rad, slope_rad + 0.01
+        g0_, g1_ = g(back(s0)), g(back(s1))
+        for _ in range(12):
+            if g1_ == g0_ or abs(g1_) < 1e-14:
+                break
+            s0, s1, g0_ = s1, s1 - g1_ * (s1 - s0) / (g1_ - g0_), g1_
+            g1_ = g(back(s1))
+        ok = abs(g1_) < 1e-9 and abs(s1 - slope_rad) < 0.5
+        z = back(s1) if ok else back(slope_rad)
+        return z[0] - 0.5 * z[2], (s1 if ok else slope_rad)
+
+    g0 = g(x)
+    n = max(1, math.ceil(max_back / h))
+    step_h = max_back / n
+    for _ in range(n):
+        y = _rk4_passive(x, -step_h, slope_rad)
+        if (g(y) > 0.0) != (g0 > 0.0) or g(y) == 0.0:
+            lo, hi = 0.0, step_h  # back from x: g has g0's sign at lo, not at hi
+            for _ in range(60):
+                mid = 0.5 * (lo + hi)
+                if (g(_rk4_passive(x, -mid, slope_rad)) > 0.0) == (g0 > 0.0):
+                    lo = mid
+                else:
+                    hi = mid
+            z = _rk4_passive(x, -0.5 * (lo + hi), slope_rad)
+            return z[0] - 0.5 * z[2], slope_rad
+        x = y
+    return math.nan, slope_rad

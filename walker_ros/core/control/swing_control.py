@@ -60,8 +60,11 @@ from walker_ros.core.control.swing_constraint import (
     DEFAULT_PASS_RATE,
     DEFAULT_PLANNER,
     PLANNERS,
-    plan_approach,
+    PassPlan,
+    plan_approach_at_corner,
     plan_to_strike,
+    plan_to_strike_after_pass,
+    strike_vertex,
 )
 from walker_ros.core.control.swing_planner import plan_swing
 from walker_ros.core.dynamics import guards, kernel
@@ -336,6 +339,7 @@ class SwingController:
         self.active = False
         self.approach: SwingReference | None = None
         self.approach_due = False  # a strike was seen: plan the approach at the next tick
+        self.strike_time: float | None = None  # ... at this time (None: not reported)
 
     def plan_step(
         self,
@@ -347,7 +351,21 @@ class SwingController:
         measured_phi: float,
         measured_phi_dot: float,
     ) -> SwingReference:
-        """Plan the swing of ``step`` from its mid-stance (time ``t_mid``) to the strike."""
+        """Plan the swing of ``step`` from its mid-stance (time ``t_mid``) to the strike (after a
+        valley whose pass comes after mid-stance: on from the approach's pass,
+        ``swing_constraint.plan_to_strike_after_pass``)."""
+        if self.params.planner == "clearance" and isinstance(self.approach, PassPlan):
+            try:
+                self.plan = plan_to_strike_after_pass(
+                    self.approach, step, phi_strike, theta_dot_mid, slope_est_rad
+                )
+            except ValueError:
+                self.plan = None
+            if self.plan is not None:
+                self.t_mid = t_mid
+                self.active = True
+                self.approach, self.approach_due = None, False
+                return self.plan
         self.plan = make_plan(
             self.params.planner,
             step,
@@ -362,8 +380,10 @@ class SwingController:
         self.approach, self.approach_due = None, False
         return self.plan
 
-    def on_strike(self) -> None:
+    def on_strike(self, time: float | None = None) -> None:
+        """The strike of the current step was seen (at ``time``, if the report says)."""
         self.active = False
+        self.strike_time = time
         self.approach, self.approach_due = None, self.params.planner == "clearance"
 
     def torque(self, t: float, dt: float, measured: WalkerState) -> float:
@@ -376,13 +396,24 @@ class SwingController:
     def approach_torque(self, t: float, dt: float, measured: WalkerState) -> float:
         """Between a strike and the next mid-stance: the torque that tracks the approach
         constraint (``clearance``; planned from the first measured state after the strike, on
-        the slope of the last plan), zero with the ``cubic`` planner or without an approach."""
+        the slope of the last plan, through the bisector of the corner that state shows,
+        ``swing_constraint.strike_vertex``), zero with the ``cubic`` planner or without an
+        approach."""
         if not self.approach_due:
             return 0.0
         if self.approach is None:
             slope = self.plan.slope_rad if self.plan is not None else 0.0
             step = self.plan.step + 1 if self.plan is not None else 0
-            self.approach = plan_approach(step, *measured, slope, self.params.pass_rate)
+            # the corner under the stance foot, from this first state after the strike
+            since = None if self.strike_time is None else t - self.strike_time
+            vertex, slope = strike_vertex(*measured, slope, 1.05 * dt, elapsed=since)
+            self.approach = plan_approach_at_corner(
+                step,
+                *measured,
+                slope,
+                vertex if not math.isnan(vertex) else 0.0,
+                self.params.pass_rate,
+            )
             if self.approach is None:  # (a state from before the strike: try the next one)
                 return 0.0
         tau = smooth_torque(self.approach, 0.0, dt, measured, self.params)

@@ -25,6 +25,79 @@ CLEARANCE_TRIM = 0.05
 DIP_TOLERANCE = 1e-6
 
 
+#: Least relative slope d(phi - 2 theta)/d theta at which a swing leg is held to pass the stance
+#: leg at a valley (``valley_pass_dip``; the clearance walker passes at least this steeply there).
+VALLEY_PASS_SLOPE = 2.0
+
+
+def least_valley_dip(vertex_rad: float) -> float:
+    """Geometric infimum of the swing-foot dip (leg lengths) at the stance foot's terrain corner:
+    0 unless the corner is a valley (``vertex_rad`` = this stance's slope minus the last one's
+    < 0), then 1 - cos(Delta / 2) ~ Delta^2 / 8 with Delta = -``vertex_rad``.
+
+    With theta the stance angle from this stance's slope normal and phi the leg angle, the
+    foot is above the ground behind (phi > 0, the last stance's line) iff phi >= 2 (theta +
+    Delta) and ahead (phi < 0) iff phi <= 2 theta (``foot_height_over_ground``); the legs pass at
+    phi = 0, so at a valley a band of width 2 Delta in phi - 2 theta is below ground. Along any
+    swing path (theta decreasing) that passes at theta_p, the foot crosses phi = theta + Delta
+    behind at some theta >= theta_p, where it is 1 - cos(theta + Delta) deep (the deepest point of
+    the arc at that theta), and phi = theta ahead at some theta <= theta_p, 1 - cos(theta) deep.
+    The larger of the two is least, 1 - cos(Delta / 2), with both crossings at theta_p = -Delta/2
+    (the bisector of the corner): a pass at that angle at infinite relative leg speed. A finite
+    speed costs more (``valley_pass_dip``)."""
+    delta = -vertex_rad
+    return 1.0 - math.cos(0.5 * delta) if delta > 0.0 else 0.0
+
+
+def valley_pass_dip(vertex_rad: float, pass_slope: float = VALLEY_PASS_SLOPE) -> float:
+    """Deepest swing-foot dip (leg lengths) of a straight pass phi = (2 + c) (theta - theta_p)
+    through the valley's band, c = ``pass_slope`` > 0, at the best pass angle theta_p =
+    ``vertex_rad`` / 2 (the bisector: the two sides are mirror images there, and moving theta_p
+    deepens one of them). Exact (trigonometric); ~ (2 + c) Delta^2 / (8 c) for small Delta, which
+    tends to ``least_valley_dip`` as c grows. 0 unless the corner is a valley.
+
+    Ahead of the stance foot at xi = theta - theta_p in (-Delta / c, 0) the foot is
+    cos(theta - phi) - cos(theta) deep; its maximum is where (k - 1) sin(theta - phi) +
+    sin(theta) = 0 (k = 2 + c), found by bisection (the left side changes sign on the interval).
+    """
+    delta = -vertex_rad
+    if not delta > 0.0:
+        return 0.0
+    if not pass_slope > 0.0:
+        raise ValueError("pass_slope must be > 0")
+    k = 2.0 + pass_slope
+
+    def depth_and_slope(xi: float) -> tuple[float, float]:
+        theta = xi - 0.5 * delta
+        rel = theta - k * xi  # theta - phi
+        return math.cos(rel) - math.cos(theta), (k - 1.0) * math.sin(rel) + math.sin(theta)
+
+    lo, hi = -delta / pass_slope, 0.0  # slope > 0 at lo, < 0 at hi
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        if depth_and_slope(mid)[1] > 0.0:
+            lo = mid
+        else:
+            hi = mid
+        if hi - lo < 1e-15:
+            break
+    return max(depth_and_slope(0.5 * (lo + hi))[0], 0.0)
+
+
+def allowed_dip(vertex_rad: float) -> float:
+    """The dip a step may have without counting as a trip (``DIP_TOLERANCE`` added by the
+    caller): the straight pass at ``VALLEY_PASS_SLOPE`` at the bisector of a valley
+    (``valley_pass_dip``), 0 on a flat corner or a ridge (where the legs can pass at mid-stance
+    with the foot on or above the ground). ``least_valley_dip`` is the geometric floor below it
+    (not reachable at a finite leg speed)."""
+    return valley_pass_dip(vertex_rad, VALLEY_PASS_SLOPE)
+
+
+def is_trip(min_foot_height: float, vertex_rad: float) -> bool:
+    """A step whose swing foot went deeper than ``allowed_dip`` + ``DIP_TOLERANCE``."""
+    return -min_foot_height > allowed_dip(vertex_rad) + DIP_TOLERANCE
+
+
 class Point(NamedTuple):
     x: float
     z: float

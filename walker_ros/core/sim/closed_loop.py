@@ -37,7 +37,12 @@ from walker_ros.core.control.slope_estimator import (
 from walker_ros.core.control.swing_constraint import start_swing_state
 from walker_ros.core.control.swing_control import SwingController, SwingControlParams
 from walker_ros.core.dynamics.energy import cost_of_transport, push_off_work
-from walker_ros.core.dynamics.kinematics import DIP_TOLERANCE
+from walker_ros.core.dynamics.kinematics import (
+    DIP_TOLERANCE,
+    allowed_dip,
+    is_trip,
+    least_valley_dip,
+)
 from walker_ros.core.dynamics.state import WalkerState
 from walker_ros.core.gait.initial_state import mid_stance_swing_state
 from walker_ros.core.gait.step_map import step_length
@@ -104,6 +109,10 @@ class StepRecord:
     min_foot_clearance: float = math.nan
     max_foot_dip: float = 0.0
     min_foot_height: float = math.nan  # least swing-foot height, previous strike to this strike
+    vertex_rad: float = 0.0  # terrain corner at the stance foot (its slope minus the last one's)
+    unavoidable_dip: float = 0.0  # kinematics.least_valley_dip of that corner (geometric floor)
+    allowed_dip: float = 0.0  # kinematics.allowed_dip: deeper (+ DIP_TOLERANCE) is a trip
+    trip: bool = False  # kinematics.is_trip
     strike_time: float = math.nan
     saturated: bool = False
     mode: str = ""
@@ -287,7 +296,7 @@ def run_scenario(
                     push_off = (contact.step, answer.push_off)
             elif isinstance(out, StrikeReport):
                 strike = out.event
-                swing.on_strike()
+                swing.on_strike(strike.time)
                 if estimator.estimate.step != strike.step:  # not measured at its contact
                     estimator.update(
                         strike.step, out.phi_measured, out.stance_angle_to_gravity_measured
@@ -301,6 +310,10 @@ def run_scenario(
                 row.min_foot_clearance = strike.min_foot_clearance
                 row.max_foot_dip = strike.max_foot_dip
                 row.min_foot_height = strike.min_foot_height
+                row.vertex_rad = strike.vertex_rad
+                row.unavoidable_dip = least_valley_dip(strike.vertex_rad)
+                row.allowed_dip = allowed_dip(strike.vertex_rad)
+                row.trip = is_trip(strike.min_foot_height, strike.vertex_rad)
                 row.strike_time = strike.time
             elif isinstance(out, FallEvent):
                 fell, fall_reason = True, out.reason.value
@@ -376,6 +389,11 @@ def summarize(
             default=math.nan,
         ),
         "steps_below_ground": sum(1 for r in done if r.min_foot_height < -DIP_TOLERANCE),
+        "trips": sum(1 for r in done if r.trip),
+        "max_avoidable_dip": max(
+            (-r.min_foot_height - r.allowed_dip for r in done if not math.isnan(r.min_foot_height)),
+            default=math.nan,
+        ),
         "swing_planner": scn.swing_planner,
         "control_rate_hz": cfg.control_rate_hz,
     }

@@ -62,6 +62,7 @@ class FootStrikeEvent:
     min_foot_clearance: float  # see WalkerSimulator docs; nan if the foot never passed ahead
     max_foot_dip: float = 0.0  # see WalkerSimulator docs; 0 if the foot never was below ahead
     min_foot_height: float = math.nan  # see WalkerSimulator docs
+    vertex_rad: float = 0.0  # corner at the stance foot of that swing (its slope minus the last)
 
 
 @dataclass(frozen=True)
@@ -342,6 +343,7 @@ class WalkerSimulator:
             min_foot_clearance=clearance,
             max_foot_dip=dip,
             min_foot_height=least,
+            vertex_rad=vertex,
         )
         self.state = after
         self.phase = Phase.TO_MID_STANCE
