@@ -52,6 +52,31 @@ measured stance energy gives. That rate is what a push at mid-stance can take: a
 there changes theta' by -p and leaves phi' (phi = 0, ``impact.hip_impulse``), so right after it
 phi' - 2 theta' = -pass_rate + 2 p, and the foot stays above the ground iff p <= pass_rate / 2.
 
+**Valleys** (the derivation behind ``kinematics.least_valley_dip`` / ``valley_pass_dip``). At a
+corner the ground behind the stance foot is the last stance's line, v = this slope minus the last
+one's. In this stance's angles the foot is above the ground behind (phi > 0) iff phi >= 2 (theta -
+v), ahead (phi < 0) iff phi <= 2 theta. At a ridge (v >= 0) a pass at any theta_p in [0, v] is
+clear: the plan above (pass at mid-stance). At a valley (Delta = -v > 0) the band
+0 < m < 2 Delta behind and the foot ahead before theta = 0 cannot both be avoided: on the pass
+(phi = 0) theta_p <= -Delta is needed behind and theta_p >= 0 ahead (any line through a V's
+vertex is below one arm). The deepest point of the swing-foot arc at a fixed theta is where phi
+bisects: 1 - cos(theta + Delta) behind (phi = theta + Delta), 1 - cos(theta) ahead (phi = theta);
+a path crosses the first at some theta >= theta_p and the second at some theta <= theta_p, so its
+dip is at least min over theta_p of max(1 - cos(theta_p + Delta), 1 - cos(theta_p)) =
+1 - cos(Delta / 2) ~ Delta^2 / 8, at theta_p = -Delta / 2 (the bisector of the corner), and only
+in the limit of a pass at infinite relative leg speed. A straight pass phi = (2 + c)(theta -
+theta_p) is, behind, (in small angles) phi (2 (theta - v) - phi) / 2 deep, at most
+(2 + c) (theta_p + Delta)^2 / (2 c) (and (2 + c) theta_p^2 / (2 c) ahead): passing at mid-stance
+(theta_p = 0) costs (2 + c) Delta^2 / (2 c), at the bisector (2 + c) Delta^2 / (8 c), four times
+less. The plan at a valley (``PassPlan``): m = c (theta - theta_p) + Delta, straight over the band
+|theta - theta_p| <= Delta / c, c at least ``kinematics.VALLEY_PASS_SLOPE``; above it the
+approach shape shifted up by 2 Delta (m >= 2 Delta, the ground behind, by construction), below
+it the shape to the strike (m <= 0, the ground ahead), both joining the line with m, m', m''
+continuous. The corner is read from the first
+state after the strike: integrated back (tau = 0) to the strike, phi - 2 theta = -2 v
+(``strike_vertex``). A push at mid-stance while the pass is still ahead changes theta' and not
+phi', so the foot leaves the constraint and the dip can exceed the straight pass's.
+
 **Torque.** Along the constraint phi_des' = (2 + m') theta' and
 phi_des'' = m'' theta'^2 + (2 + m') theta'' with theta'' = sin(theta - gamma) (chain rule; eq. 4,
 first line); ``swing_control`` turns this reference into the same computed torque (eq. 4's phi''
