@@ -52,7 +52,9 @@ def _protocol(scenario=None, **params):
     clock = FakeClock()
     proto = SimProtocol(
         SimRunner(initial_simulator(scn, cfg), SensorModel(), cfg.tick),
-        ProtocolParams(**{"steps": scn.steps, "controlled": True, **params}),
+        ProtocolParams(
+            **{"steps": scn.steps, "controlled": True, "swing_planner": scn.swing_planner, **params}
+        ),
         out.append,
         clock,
     )
@@ -461,7 +463,7 @@ def test_the_in_process_loop_fails_loudly_if_the_protocol_ignores_its_answer(mon
     from walker_ros.core.control.swing_control import SwingController
 
     # a swing controller that never hears of the strike answers with a stale tag afterwards
-    monkeypatch.setattr(SwingController, "on_strike", lambda self: None)
+    monkeypatch.setattr(SwingController, "on_strike", lambda self, time=None: None)
     with pytest.raises(RuntimeError, match="not taken"):
         run_scenario(parse_scenario(SCN))
 
@@ -590,21 +592,23 @@ def test_a_controller_gets_longer_for_its_first_answer_then_command_timeout_s():
 # -- realtime: a late tick takes the plan's torque -------------------------------------------------
 def _realtime_step(late, hold_instead=False, steps=3, extra=None):
     """Walk realtime from mid-stance 0 to the strike of step 0 with the in-process swing
-    controller answering each tick, except the ticks ``late(tick)`` says are late. With
+    controller (of the scenario's ``swing_planner``) answering each tick, except the ticks
+    ``late(tick)`` says are late. With
     ``hold_instead`` those ticks are answered (on time) with the previous answer instead - the
     rule of holding the latest torque. Returns (|phi at strike - commanded|, the largest
     |phi - phi_des| over the swing, ticks late, the protocol, its outputs)."""
     from walker_ros.core.control.swing_control import SwingController, SwingControlParams
 
     scn = {**SCN, "steps": steps, "push_off": "mid_stance", **(extra or {})}
-    rows = run_scenario(parse_scenario(scn)).rows  # the lockstep run's command for step 0
+    parsed = parse_scenario(scn)
+    rows = run_scenario(parsed).rows  # the lockstep run's command for step 0
     phi_cmd, push_off = rows[0].phi_command, rows[0].push_off_planned
     proto, out, _ = _protocol(scn, realtime=True)
     proto.start()
     mid = _of(out, MidStanceOut)[0].report
     inputs = (phi_cmd, mid.measured.theta_dot, 0.009)
     proto.step_command(0, push_off, inputs)
-    swing = SwingController(SwingControlParams())
+    swing = SwingController(SwingControlParams(planner=parsed.swing_planner))
     plan = swing.plan_step(0, *inputs, mid.event.time, mid.measured.phi, mid.measured.phi_dot)
     sim = proto.runner.sim
     previous, worst, n_late = 0.0, 0.0, 0
@@ -615,7 +619,8 @@ def _realtime_step(late, hold_instead=False, steps=3, extra=None):
         req = _of(out, TickOut)[-1].request
         if sim.phase is not Phase.TO_STRIKE or sim.step != 0:
             continue
-        worst = max(worst, abs(req.state.phi - plan.reference(req.time - mid.event.time)[0]))
+        phi_des = plan.reference(req.time - mid.event.time, req.state.theta, req.state.theta_dot)[0]
+        worst = max(worst, abs(req.state.phi - phi_des))
         tau = swing.torque(req.time, proto.runner.dt, req.measured)
         if late(req.tick):
             n_late += 1
@@ -629,19 +634,23 @@ def _realtime_step(late, hold_instead=False, steps=3, extra=None):
     return abs(strike.before.phi - phi_cmd), worst, n_late, proto, out
 
 
-def test_a_late_tick_applies_the_feed_forward_of_the_plan_the_controller_holds():
-    from walker_ros.core.control.swing_control import feedforward_torque
-    from walker_ros.core.control.swing_planner import plan_swing
+PLANNERS = ("clearance", "cubic")  # swing_constraint.PLANNERS: each walker's late-tick rule
 
-    _, _, n_late, proto, _ = _realtime_step(lambda tick: tick % 3 == 0)
+
+@pytest.mark.parametrize("planner", PLANNERS)
+def test_a_late_tick_applies_the_feed_forward_of_the_plan_the_controller_holds(planner):
+    from walker_ros.core.control.swing_control import feedforward_torque, make_plan
+
+    extra = {"swing_planner": planner}
+    _, _, n_late, proto, _ = _realtime_step(lambda tick: tick % 3 == 0, extra=extra)
     assert n_late > 20 and proto.late_ticks >= n_late
     phi_cmd = proto.rt_plan[2].phi_strike
     # a tick with no answer: the plan's feed-forward at this tick and the measured state
-    proto2, out2, _ = _protocol({**SCN, "push_off": "mid_stance"}, realtime=True)
+    proto2, out2, _ = _protocol({**SCN, "push_off": "mid_stance", **extra}, realtime=True)
     proto2.start()
     m0 = _of(out2, MidStanceOut)[0].report
-    plan = plan_swing(0, m0.measured.phi, m0.measured.phi_dot, phi_cmd, m0.measured.theta_dot,
-                      0.009)  # fmt: skip
+    plan = make_plan(planner, 0, m0.measured.phi, m0.measured.phi_dot, phi_cmd,
+                     m0.measured.theta_dot, 0.009)  # fmt: skip
     proto2.step_command(0, 0.0, (phi_cmd, m0.measured.theta_dot, 0.009))
     for _ in range(5):
         proto2.realtime_tick()
@@ -653,15 +662,18 @@ def test_a_late_tick_applies_the_feed_forward_of_the_plan_the_controller_holds()
     )  # fmt: skip
     assert proto2.tau == expect and expect != 0.0
     # no plan for the step (no command yet) or after its strike: zero, the passive swing
-    proto3, _, _ = _protocol({**SCN, "push_off": "mid_stance"}, realtime=True)
+    proto3, _, _ = _protocol({**SCN, "push_off": "mid_stance", **extra}, realtime=True)
     proto3.start()
     proto3.realtime_tick()
     proto3.realtime_tick()
     assert proto3.tau == 0.0 and proto3.late_ticks == 1
 
 
-def test_late_ticks_are_counted_per_step_in_the_next_mid_stance():
-    _, _, n_late, proto, out = _realtime_step(lambda tick: tick % 4 == 1, steps=3)
+@pytest.mark.parametrize("planner", PLANNERS)
+def test_late_ticks_are_counted_per_step_in_the_next_mid_stance(planner):
+    _, _, n_late, proto, out = _realtime_step(
+        lambda tick: tick % 4 == 1, steps=3, extra={"swing_planner": planner}
+    )
     while len(_of(out, MidStanceOut)) < 2:
         proto.realtime_tick()
     mids = _of(out, MidStanceOut)
@@ -674,21 +686,29 @@ def test_late_ticks_are_counted_per_step_in_the_next_mid_stance():
 PUSHED = {"disturbances": [{"step": 0, "impulse": 0.02}]}  # off the gait: the swing must work
 
 
+@pytest.mark.parametrize("planner", PLANNERS)
 @pytest.mark.parametrize("every", [2, 3, 5])
-def test_a_late_tick_is_never_worse_than_holding_the_latest_torque(every):
-    exact, _, _, _, _ = _realtime_step(lambda tick: False, extra=PUSHED)
-    ff, worst_ff, n, _, _ = _realtime_step(lambda tick: tick % every == 0, extra=PUSHED)
+def test_a_late_tick_is_never_worse_than_holding_the_latest_torque(every, planner):
+    extra = {**PUSHED, "swing_planner": planner}
+    exact, worst_on_time, _, _, _ = _realtime_step(lambda tick: False, extra=extra)
+    ff, worst_ff, n, _, _ = _realtime_step(lambda tick: tick % every == 0, extra=extra)
     held, worst_held, _, _, _ = _realtime_step(
-        lambda tick: tick % every == 0, hold_instead=True, extra=PUSHED
+        lambda tick: tick % every == 0, hold_instead=True, extra=extra
     )
     assert n > 10
     assert exact < 1e-9  # every answer on time: the strike aim hits the command
-    assert worst_ff < 0.2 * worst_held, (worst_ff, worst_held)  # the swing stays on its plan
+    # the swing stays on its plan: what the late ticks add to the tracking error of the answers
+    # on time (the held torque per tick leaves one: ~1e-6 on the cubic, ~4e-6 on the clearance
+    # constraint, whose phi_des'' moves with the stance state) is a small part of what holding adds
+    added_ff, added_held = worst_ff - worst_on_time, worst_held - worst_on_time
+    assert added_held > 5e-6 and added_ff < 0.1 * added_held, (worst_on_time, worst_ff, worst_held)
     assert ff <= held + 1e-12 and ff < 1e-9, (ff, held)  # and the strike aim is kept
 
 
-def test_a_controller_that_never_answers_leaves_the_swing_on_its_plan_by_feed_forward():
-    ff, worst_ff, n, _, _ = _realtime_step(lambda tick: True, extra=PUSHED)
-    held, worst_held, _, _, _ = _realtime_step(lambda tick: True, hold_instead=True, extra=PUSHED)
+@pytest.mark.parametrize("planner", PLANNERS)
+def test_a_controller_that_never_answers_leaves_the_swing_on_its_plan_by_feed_forward(planner):
+    extra = {**PUSHED, "swing_planner": planner}
+    ff, worst_ff, n, _, _ = _realtime_step(lambda tick: True, extra=extra)
+    held, worst_held, _, _, _ = _realtime_step(lambda tick: True, hold_instead=True, extra=extra)
     assert n > 50  # every tick late: the latest torque held is zero (the passive swing)
     assert ff < 1e-3 * held and worst_ff < 1e-3 * worst_held, (ff, held, worst_ff, worst_held)
