@@ -38,13 +38,15 @@ def mid_stance_swing_state(
     if slope_rad > flat_slope_threshold_rad:
         try:
             g = passive_gait(round(slope_rad, 12))
-            td = g.theta_dot_mid if theta_dot_mid is None else theta_dot_mid
-            return td, g.phi_mid, g.phi_dot_mid * td / g.theta_dot_mid
+            if theta_dot_mid is None:  # the gait's own state (x * a / a is not always x)
+                return g.theta_dot_mid, g.phi_mid, g.phi_dot_mid
+            return theta_dot_mid, g.phi_mid, g.phi_dot_mid * theta_dot_mid / g.theta_dot_mid
         except NoGait:
             pass
     nom = nominal_gait(round(slope_rad, 12))
     phi, phi_dot = swing_state_at_mid_stance(
         nom.theta_dot_ideal, nom.phi_ideal, nom.push_off, slope_rad
     )
-    td = nom.theta_dot_ideal if theta_dot_mid is None else theta_dot_mid
-    return td, phi, phi_dot * td / nom.theta_dot_ideal
+    if theta_dot_mid is None:
+        return nom.theta_dot_ideal, phi, phi_dot
+    return theta_dot_mid, phi, phi_dot * theta_dot_mid / nom.theta_dot_ideal
