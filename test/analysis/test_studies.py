@@ -78,6 +78,17 @@ def test_floquet_multipliers_of_the_integrated_loop_are_sqrt_one_minus_lambda(la
     assert m.fixed_point_residual < 1e-10
 
 
+@pytest.mark.parametrize("lam", [0.2, 0.7])
+def test_the_clearance_swing_leaves_the_dclf_multiplier_alone(lam):
+    # the swing constraint does not act on the stance (massless swing leg), so the DCLF law's
+    # rate stays; the swing's own state is not reset at the strike as the passive swing after the
+    # cubic's is, and its multipliers only have to die out faster than the stance error
+    m = studies.mid_stance_map_jacobian(SLOPE, lam, swing_planner="clearance")
+    assert abs(m.multipliers[0] - math.sqrt(1 - lam)) < 1e-6
+    assert np.max(np.abs(m.multipliers[1:])) < 0.1 * math.sqrt(1 - lam)
+    assert m.fixed_point_residual < 1e-10
+
+
 def test_passive_multipliers_on_the_mid_stance_section_equal_the_stride_map_eigenvalues():
     m = studies.mid_stance_map_jacobian(SLOPE, 0.5, passive=True)
     stride = sorted(passive_gait(SLOPE).eigenvalues, key=lambda e: e.imag)

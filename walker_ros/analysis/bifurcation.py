@@ -210,7 +210,8 @@ def exact_reference_costs(
     """The DCLF walker beyond the flip with three candidate references, from a push: the unstable
     long-period orbit (what ``exact`` uses), the short-period orbit (what an uncontinued Newton
     solve returned), and eq. 21. Per run: steps to converge, mean hip work per step and the least
-    foot clearance over the last 10 steps."""
+    foot clearance over the last 10 steps. The walker is the paper's (its swing planner, the
+    cubic of sec. 3.3, as the paper scenarios select): the references are what differs."""
     rows = []
     for slope in slopes:
         candidates = {
@@ -225,6 +226,7 @@ def exact_reference_costs(
                 "slope": slope,
                 "reference": mode,
                 "disturbances": [{"step": 0, "impulse": impulse}],
+                "swing_planner": "cubic",
             }
             if ref is not None:
                 spec["theta_dot_ref"] = ref

@@ -85,16 +85,19 @@ class MapJacobian:
     fixed_point_residual: float  # |x_{k+1} - x_k| at the fixed point
 
 
-def mid_stance_map(x: np.ndarray, slope: float, lambda_: float, passive: bool) -> np.ndarray:
+def mid_stance_map(
+    x: np.ndarray, slope: float, lambda_: float, passive: bool, swing_planner: str = "cubic"
+) -> np.ndarray:
     """One step of the integrated loop (``run_scenario``: simulator at 200 Hz ticks, swing
-    controller, DCLF law with the passive gait of ``slope`` as reference) from the mid-stance state
-    x = (theta', phi, phi') to the next mid-stance."""
+    controller with ``swing_planner`` - the paper's cubic unless told, DCLF law with the passive
+    gait of ``slope`` as reference) from the mid-stance state x = (theta', phi, phi') to the next
+    mid-stance."""
     from walker_ros.core.sim.closed_loop import run_scenario
     from walker_ros.core.sim.scenario import parse_scenario
 
     scn = parse_scenario(
         {"name": "map", "steps": 1, "slope": slope, "lambda": lambda_, "reference": "exact",
-         "control": "passive" if passive else "dclf"}
+         "control": "passive" if passive else "dclf", "swing_planner": swing_planner}
     )  # fmt: skip
     seen: list[WalkerState] = []
     res = run_scenario(
@@ -107,27 +110,33 @@ def mid_stance_map(x: np.ndarray, slope: float, lambda_: float, passive: bool) -
 
 
 def mid_stance_map_jacobian(
-    slope: float, lambda_: float, passive: bool = False, eps: float = 1e-6, settle: int = 6
+    slope: float,
+    lambda_: float,
+    passive: bool = False,
+    eps: float = 1e-6,
+    settle: int = 6,
+    swing_planner: str = "cubic",
 ) -> MapJacobian:
     """Floquet multipliers of the walker on the mid-stance section (theta = 0): the fixed point is
     reached by walking ``settle`` steps from the passive gait's mid-stance state (for the passive
-    walker the passive gait itself), then the 3 x 3 Jacobian by central differences."""
+    walker the passive gait itself), then the 3 x 3 Jacobian by central differences. The swing
+    planner is the paper's cubic (the figure's walker) unless ``swing_planner`` says."""
     g = passive_gait(slope)
     x = np.array([g.theta_dot_mid, g.phi_mid, g.phi_dot_mid])
     if not passive:
         for _ in range(settle):
-            x = mid_stance_map(x, slope, lambda_, passive)
+            x = mid_stance_map(x, slope, lambda_, passive, swing_planner)
     jac = np.empty((3, 3))
     for j in range(3):
         dx = np.zeros(3)
         dx[j] = eps
         jac[:, j] = (
-            mid_stance_map(x + dx, slope, lambda_, passive)
-            - mid_stance_map(x - dx, slope, lambda_, passive)
+            mid_stance_map(x + dx, slope, lambda_, passive, swing_planner)
+            - mid_stance_map(x - dx, slope, lambda_, passive, swing_planner)
         ) / (2 * eps)
     eig = np.linalg.eigvals(jac)
     eig = eig[np.argsort(-np.abs(eig))]
-    res = float(np.max(np.abs(mid_stance_map(x, slope, lambda_, passive) - x)))
+    res = float(np.max(np.abs(mid_stance_map(x, slope, lambda_, passive, swing_planner) - x)))
     return MapJacobian(x, jac, eig, res)
 
 
