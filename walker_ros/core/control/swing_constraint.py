@@ -69,13 +69,17 @@ theta_p) is, behind, (in small angles) phi (2 (theta - v) - phi) / 2 deep, at mo
 (2 + c) (theta_p + Delta)^2 / (2 c) (and (2 + c) theta_p^2 / (2 c) ahead): passing at mid-stance
 (theta_p = 0) costs (2 + c) Delta^2 / (2 c), at the bisector (2 + c) Delta^2 / (8 c), four times
 less. The plan at a valley (``PassPlan``): m = c (theta - theta_p) + Delta, straight over the band
-|theta - theta_p| <= Delta / c, c at least ``kinematics.VALLEY_PASS_SLOPE``; above it the
+|theta - theta_p| <= Delta / c, c at least ``VALLEY_PLAN_SLOPE`` (steeper than the
+``kinematics.VALLEY_PASS_SLOPE`` the trip allowance assumes); above it the
 approach shape shifted up by 2 Delta (m >= 2 Delta, the ground behind, by construction), below
 it the shape to the strike (m <= 0, the ground ahead), both joining the line with m, m', m''
 continuous. The corner is read from the first
 state after the strike: integrated back (tau = 0) to the strike, phi - 2 theta = -2 v
 (``strike_vertex``). A push at mid-stance while the pass is still ahead changes theta' and not
-phi', so the foot leaves the constraint and the dip can exceed the straight pass's.
+phi', so the foot leaves the constraint and the dip can exceed the straight pass's: planning
+the pass at ``VALLEY_PLAN_SLOPE`` leaves that tracking error room inside the allowance of a pass
+at ``VALLEY_PASS_SLOPE`` (a plan at the allowance's own slope has none: the tracking error alone
+took a valley of random terrain seed 0 past it, ``test_sweep``).
 
 **Torque.** Along the constraint phi_des' = (2 + m') theta' and
 phi_des'' = m'' theta'^2 + (2 + m') theta'' with theta'' = sin(theta - gamma) (chain rule; eq. 4,
@@ -99,6 +103,11 @@ DEFAULT_PLANNER = "clearance"
 #: Default relative rate phi' - 2 theta' at which the legs pass at mid-stance (dimensionless,
 #: 1 / sqrt(l / g)): a push at mid-stance up to half of it leaves the foot above the ground.
 DEFAULT_PASS_RATE = 0.2
+
+#: Least relative slope d(phi - 2 theta)/d theta of a valley pass as planned (``PassPlan``): one
+#: and a half times the ``kinematics.VALLEY_PASS_SLOPE`` of the trip allowance (``allowed_dip``),
+#: whose dip (2 + c) Delta^2 / (8 c) is then 1.2 times the plan's, the room for tracking errors.
+VALLEY_PLAN_SLOPE = 1.5 * VALLEY_PASS_SLOPE
 
 #: Least mid-stance slope m'(0) of a plan to the strike (a measured phi'_0 / theta'_0 - 2 below
 #: it means the foot is already going below the ground: the plan then pulls it back up).
@@ -295,13 +304,13 @@ def plan_approach_at_corner(
 ) -> ClearancePlan | PassPlan | None:
     """``plan_approach`` on a stance whose foot is at a corner ``vertex_rad`` (this stance's slope
     minus the last one's, ``strike_vertex``): at a valley the ``PassPlan`` through the bisector,
-    passing at a relative slope of at least ``kinematics.VALLEY_PASS_SLOPE``; else the pass at
+    passing at a relative slope of at least ``VALLEY_PLAN_SLOPE``; else the pass at
     mid-stance."""
     delta = -vertex_rad
     plain = plan_approach(step, theta, theta_dot, phi, phi_dot, slope_rad, pass_rate)
     if plain is None or not delta > 0.0:
         return plain
-    c = max(pass_rate / -plain.theta_dot_mid, VALLEY_PASS_SLOPE)
+    c = max(pass_rate / -plain.theta_dot_mid, VALLEY_PLAN_SLOPE)
     theta_p = -0.5 * delta
     origin = theta_p + delta / c
     if not theta > origin:
