@@ -24,6 +24,7 @@ from walker_ros.bag.lock import lock_state
 from walker_ros.bag.reader import Decoders, ScanResult, scan
 from walker_ros.core.control.dclf import lyapunov
 from walker_ros.core.dynamics.energy import push_off_work
+from walker_ros.core.dynamics.kinematics import allowed_dip, is_trip, least_valley_dip
 from walker_ros.core.gait.step_map import step_length
 from walker_ros.core.sim.closed_loop import CSV_COLUMNS, LoopConfig, StepRecord, summarize
 from walker_ros.core.sim.scenario import (
@@ -436,6 +437,11 @@ def rows_from_messages(t: dict[str, list]) -> list[StepRecord]:
             row.step_length = step_length(s.phi_before_true)
             row.min_foot_clearance = s.min_foot_clearance
             row.max_foot_dip = getattr(s, "max_foot_dip", math.nan)  # absent in older bags
+            row.min_foot_height = getattr(s, "min_foot_height", math.nan)  # (these two too)
+            row.vertex_rad = getattr(s, "vertex_rad", 0.0)
+            row.unavoidable_dip = least_valley_dip(row.vertex_rad)
+            row.allowed_dip = allowed_dip(row.vertex_rad)
+            row.trip = is_trip(row.min_foot_height, row.vertex_rad)
             row.strike_time = s.time
         if k in falls:
             row.fell, row.fall_reason = True, falls[k].reason

@@ -177,6 +177,8 @@ def foot_strike_msg(ts: TimeScale, rep: StrikeReport) -> FootStrike:
         min_foot_clearance=ev.min_foot_clearance,
         max_foot_dip=ev.max_foot_dip,
         phi_before_true=ev.before.phi,
+        min_foot_height=ev.min_foot_height,
+        vertex_rad=ev.vertex_rad,
     )
     msg.header.stamp = ts.stamp(ev.time)
     return msg
