@@ -35,8 +35,15 @@ from walker_ros.core.control.slope_estimator import (
     measurement_variance_for,
 )
 from walker_ros.core.control.stance_speed import HalfStanceSamples, fuse
+from walker_ros.core.control.swing_constraint import start_swing_state
 from walker_ros.core.control.swing_control import SwingController, SwingControlParams
 from walker_ros.core.dynamics.energy import cost_of_transport, push_off_work
+from walker_ros.core.dynamics.kinematics import (
+    DIP_TOLERANCE,
+    allowed_dip,
+    is_trip,
+    least_valley_dip,
+)
 from walker_ros.core.dynamics.state import WalkerState
 from walker_ros.core.gait.initial_state import mid_stance_swing_state
 from walker_ros.core.gait.step_map import step_length
@@ -104,6 +111,11 @@ class StepRecord:
     step_length: float = math.nan
     min_foot_clearance: float = math.nan
     max_foot_dip: float = 0.0
+    min_foot_height: float = math.nan  # least swing-foot height, previous strike to this strike
+    vertex_rad: float = 0.0  # terrain corner at the stance foot (its slope minus the last one's)
+    unavoidable_dip: float = 0.0  # kinematics.least_valley_dip of that corner (geometric floor)
+    allowed_dip: float = 0.0  # kinematics.allowed_dip: deeper (+ DIP_TOLERANCE) is a trip
+    trip: bool = False  # kinematics.is_trip
     strike_time: float = math.nan
     saturated: bool = False
     mode: str = ""
@@ -139,7 +151,9 @@ def initial_simulator(
     scn: Scenario, cfg: LoopConfig, start: tuple[float, float, float] | None = None
 ) -> WalkerSimulator:
     """The walker at mid-stance 0 of ``scn`` (its gait, or its initial velocity; or ``start`` =
-    (theta', phi, phi') at mid-stance 0 if given), with the scenario's disturbances scheduled."""
+    (theta', phi, phi') at mid-stance 0 if given), with the scenario's disturbances scheduled.
+    A controlled walker with the ``clearance`` swing starts with its legs passing on the swing
+    constraint (``swing_constraint.start_swing_state``; the stance is that of the gait)."""
     slope0 = scn.terrain.slope_at_step(0)
     if start is not None:
         theta_dot_0, phi_0, phi_dot_0 = start
@@ -147,6 +161,8 @@ def initial_simulator(
         theta_dot_0, phi_0, phi_dot_0 = mid_stance_swing_state(
             slope0, scn.theta_dot_mid_0, cfg.supervisor.flat_slope_threshold_rad
         )
+        if scn.control != "passive" and scn.swing_planner == "clearance":
+            phi_0, phi_dot_0 = start_swing_state(theta_dot_0, cfg.swing.pass_rate)
     sim = WalkerSimulator.at_mid_stance(theta_dot_0, phi_0, phi_dot_0, scn.terrain)
     for d in scn.disturbances:
         sim.schedule_impulse_at_step(d.step, d.impulse)
@@ -193,7 +209,7 @@ def run_scenario(
     half_stance = HalfStanceSamples(cfg.sensor_noise_std_rad)
     rate_variance = (VELOCITY_NOISE_FACTOR * cfg.sensor_noise_std_rad) ** 2
     supervisor = GaitSupervisor(supervisor_params_for(scn, cfg))
-    swing = SwingController(cfg.swing)
+    swing = SwingController(replace(cfg.swing, planner=scn.swing_planner))
     controlled = scn.control != "passive"
     # the joint state reaches the stack's swing controller in SI units and is read back
     joints = SiJoints.of_robot(cfg.leg_length_m, cfg.gravity_m_s2)
@@ -206,6 +222,8 @@ def run_scenario(
             flat_slope_threshold_rad=cfg.supervisor.flat_slope_threshold_rad,
             push_off_at_contact=scn.push_off_at_contact,
             push_off_max=dclf_params.push_off_max,
+            swing_planner=scn.swing_planner,
+            pass_rate=cfg.swing.pass_rate,
         ),
         outputs.append,
     )
@@ -312,7 +330,7 @@ def run_scenario(
                     push_off = (contact.step, answer.push_off)
             elif isinstance(out, StrikeReport):
                 strike = out.event
-                swing.on_strike()
+                swing.on_strike(strike.time)
                 half_stance.reset()  # a new stance
                 if estimator.estimate.step != strike.step:  # not measured at its contact
                     estimator.update(
@@ -326,6 +344,11 @@ def run_scenario(
                 row.step_length = step_length(strike.before.phi)
                 row.min_foot_clearance = strike.min_foot_clearance
                 row.max_foot_dip = strike.max_foot_dip
+                row.min_foot_height = strike.min_foot_height
+                row.vertex_rad = strike.vertex_rad
+                row.unavoidable_dip = least_valley_dip(strike.vertex_rad)
+                row.allowed_dip = allowed_dip(strike.vertex_rad)
+                row.trip = is_trip(strike.min_foot_height, strike.vertex_rad)
                 row.strike_time = strike.time
             elif isinstance(out, FallEvent):
                 fell, fall_reason = True, out.reason.value
@@ -453,6 +476,17 @@ def summarize(
         ),
         "steps_with_foot_dip": sum(1 for r in done if r.max_foot_dip > 0.0),
         "max_foot_dip": max((r.max_foot_dip for r in done), default=0.0),
+        "min_foot_height": min(
+            (r.min_foot_height for r in done if not math.isnan(r.min_foot_height)),
+            default=math.nan,
+        ),
+        "steps_below_ground": sum(1 for r in done if r.min_foot_height < -DIP_TOLERANCE),
+        "trips": sum(1 for r in done if r.trip),
+        "max_avoidable_dip": max(
+            (-r.min_foot_height - r.allowed_dip for r in done if not math.isnan(r.min_foot_height)),
+            default=math.nan,
+        ),
+        "swing_planner": scn.swing_planner,
         "control_rate_hz": cfg.control_rate_hz,
         "sensor_noise_std_rad": cfg.sensor_noise_std_rad,
         "sensor_noise_seed": cfg.seed,

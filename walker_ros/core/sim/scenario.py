@@ -16,12 +16,19 @@ Keys (all optional except ``steps``)::
                                    # mid_stance with the paper's references)
     sensor_noise_std_rad: 0.001    # joint-angle noise std (rad; rate noise 10x), 0 .. 0.1
     sensor_noise_seed: 7           # seed of that noise, 0 .. 2^31 - 1
+    swing_planner: clearance       # clearance | cubic (see below)
 
 ``reference: robust`` (the default) is the walker that keeps walking when the ground changes in
 either direction (README "Robust walking"): the push-off of each step is chosen at its contact,
 with the ground just measured (``dclf.contact_push_off``). ``eq21``, ``exact`` and ``fixed`` are
 the paper's walker (sec. 3.5) with the push-off chosen at mid-stance, unchanged; the paper
 scenario files name theirs.
+
+``swing_planner: clearance`` (the default) is the swing-leg constraint that keeps the swing foot
+above the ground from strike to strike (``swing_constraint``); the walk then starts at mid-stance
+with the legs passing on that constraint (phi = 0). ``cubic`` is the paper's swing plan (sec. 3.3,
+passive from the strike to mid-stance), whose foot may dip below the ground (its Fig. 13): the
+paper scenario files select it.
 
 Files are read as UTF-8 text of at most ``MAX_FILE_BYTES`` with a YAML loader that constructs no
 objects (``yaml.SafeLoader``) and refuses anchors and aliases (a "billion laughs" alias bomb
@@ -51,6 +58,7 @@ from typing import Any
 import yaml
 
 from walker_ros.core.control.gait_supervisor import REFERENCE_MODES
+from walker_ros.core.control.swing_constraint import DEFAULT_PLANNER, PLANNERS
 from walker_ros.core.dynamics.terrain import SlopeProfile
 from walker_ros.core.sim.input_files import InputFileError, read_regular_file
 
@@ -77,6 +85,7 @@ _KEYS = {
     "push_off",
     "sensor_noise_std_rad",
     "sensor_noise_seed",
+    "swing_planner",
 }
 MAX_SENSOR_NOISE_RAD = 0.1  # the sim node's parameter range (ros/params.py)
 MAX_SEED = 2**31 - 1
@@ -106,6 +115,7 @@ class Scenario:
     push_off_at_contact: bool = False  # choose each push-off at its contact (``push_off``)
     sensor_noise_std_rad: float | None = None  # None: the run's configuration decides
     sensor_noise_seed: int | None = None
+    swing_planner: str = DEFAULT_PLANNER  # ``swing_control.PLANNERS``
 
     def with_overrides(
         self,
@@ -292,6 +302,11 @@ def parse_scenario(data: Any, name: str = "scenario") -> Scenario:
         raise ScenarioError(
             f"scenario key 'push_off': expected one of {PUSH_OFF_TIMINGS}, got {timing!r}"
         )
+    planner = data.get("swing_planner", DEFAULT_PLANNER)
+    if planner not in PLANNERS:
+        raise ScenarioError(
+            f"scenario key 'swing_planner': expected one of {PLANNERS}, got {_short(planner)}"
+        )
     return Scenario(
         name=_text(data["name"], "name") if "name" in data else name,
         steps=steps,
@@ -309,6 +324,7 @@ def parse_scenario(data: Any, name: str = "scenario") -> Scenario:
         sensor_noise_seed=_seed(data["sensor_noise_seed"], "sensor_noise_seed")
         if "sensor_noise_seed" in data
         else None,
+        swing_planner=planner,
     )
 
 
