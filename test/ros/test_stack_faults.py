@@ -116,7 +116,10 @@ def _published(output: str) -> dict[str, int]:
     return sent
 
 
-def test_bad_messages_are_rejected_counted_and_change_nothing(tmp_path, ros_graph):
+def test_bad_messages_are_rejected_counted_and_change_nothing(tmp_path, ros_graph, monkeypatch):
+    """The handlers' own checks: every bad value is rejected and counted and changes nothing. The
+    test's node publishes on the stack's topics all run long, so the owner checks are off here
+    (a stranger's topics are refused whole with them on: test_inproc_stack.py)."""
     import math
 
     from sensor_msgs.msg import JointState
@@ -137,6 +140,7 @@ def test_bad_messages_are_rejected_counted_and_change_nothing(tmp_path, ros_grap
         "mid": node.create_publisher(MidStance, "/walker/mid_stance", qos.EVENTS),
         "tau": node.create_publisher(HipTorque, "/walker/hip_torque", qos.CONTROL),
     }
+    monkeypatch.setenv("WALKER_ROS_OWNER_CHECKS", "off")
     proc = start_stack(tmp_path / "bag", scn)
     try:
         ros_graph.spin_until(lambda: seen and max(seen) >= 2, 120, "the stack walking")

@@ -180,7 +180,9 @@ class WalkerNode(SimTimeNode):
         self._diag_pub = self.create_publisher(
             DiagnosticArray, qos.DIAGNOSTICS_TOPIC, qos.DIAGNOSTICS
         )
-        self._diag_timer = self.wall_timer(self.DIAGNOSTICS_PERIOD_S, self.publish_diagnostics)
+        self._diag_sent: tuple | None = None  # what the last diagnostics said
+        self._diag_sent_at = 0.0
+        self._diag_timer = self.wall_timer(self.DIAGNOSTICS_PERIOD_S, self._diagnostics_due)
         self._held: list[Callable[[], bool]] = []  # per owner check: decide its held messages
         self.match_guards: list[ownership.MatchGuard] = []
         #: WALKER_ROS_PROFILE=1: where this node's time goes (printed when it ends)
@@ -542,14 +544,36 @@ class WalkerNode(SimTimeNode):
         taken = ", ".join(f"{n} = {self.p[n]!r}" for n in self.from_scenario)
         return f"scenario {self.scenario.name!r}" + (f" ({taken})" if taken else "")
 
-    def publish_diagnostics(self) -> None:
+    #: wall seconds between diagnostics that say nothing new (below diagnostic_aggregator's
+    #: default 5 s before a status counts as stale)
+    DIAGNOSTICS_HEARTBEAT_S = 4.0
+
+    def _diagnostic_content(self) -> tuple[int, str, dict[str, str]]:
         values = {f"rejected {k}": str(v) for k, v in sorted(self.rejected.items())}
         values.update({k: str(v) for k, v in sorted(self.counters.items())})
         values.update(self.diagnostic_values())
+        return self.diag_level, self.diag_message, values
+
+    def _diagnostics_due(self) -> None:
+        """Every ``DIAGNOSTICS_PERIOD_S``: diagnostics when something changed, else only every
+        ``DIAGNOSTICS_HEARTBEAT_S`` - an idle node costs almost nothing, and a status is stamped
+        at the sim time of the input it reports on."""
+        content = self._diagnostic_content()
+        key = (content[0], content[1], tuple(content[2].items()))
+        if key == self._diag_sent and (
+            time.monotonic() - self._diag_sent_at < self.DIAGNOSTICS_HEARTBEAT_S
+        ):
+            return
+        self.publish_diagnostics(content)
+
+    def publish_diagnostics(self, content: tuple | None = None) -> None:
+        level, message, values = content if content is not None else self._diagnostic_content()
+        self._diag_sent = (level, message, tuple(values.items()))
+        self._diag_sent_at = time.monotonic()
         status = DiagnosticStatus(
-            level=self.diag_level,
+            level=level,
             name=f"{self.get_namespace().rstrip('/')}/{self.get_name()}",
-            message=self.diag_message,
+            message=message,
             hardware_id="walker_ros",
             values=[KeyValue(key=k, value=v) for k, v in values.items()],
         )
