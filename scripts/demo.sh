@@ -11,13 +11,9 @@ mkdir -p "$OUT"
 echo "== 1/3 the node stack on config/scenarios/paper_2_changing_slope.yaml (lockstep) =="
 scripts/walker_stack.sh --scenario config/scenarios/paper_2_changing_slope.yaml --bag "$OUT/bag"
 echo
-echo "== 2/3 analysis of the bag =="
-walker_analyze "$OUT/bag" --out "$OUT/analysis"
-echo
-# the README's stack figures are the ones this run made
-cp "$OUT/analysis/velocity.png" docs/stack_paper_2_velocity.png
-cp "$OUT/analysis/walk.png" docs/stack_paper_2_walk.png
-cp "$OUT/analysis/walk.gif" docs/stack_paper_2_walk.gif
+echo "== 2/3 analysis of the bag (tables, figures, report; the animation on request) =="
+walker_analyze "$OUT/bag" --out "$OUT/analysis" --no-gif
+echo "demo: the animation of the walk: walker_analyze $OUT/bag --out $OUT/analysis_gif"
 echo
 echo "== 3/3 every paper scenario in process (same core, no ROS) =="
 python scripts/demo.py

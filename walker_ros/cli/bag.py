@@ -144,6 +144,11 @@ def main(argv: list[str] | None = None) -> int:
         if args.cmd == "info":
             return info(bag)
         return repair_cmd(bag, Path(args.out) if args.out else None)
+    except BrokenPipeError:  # `walker_bag info BAG | head`: the reader has gone, quietly
+        import os
+
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())  # no second error at exit
+        return exit_codes.OK
     except (FileNotFoundError, ValueError) as exc:  # no .mcap in it, or several
         print(f"walker_bag: {exc}", file=sys.stderr)
         return exit_codes.BAD_INPUT
