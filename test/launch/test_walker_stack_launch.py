@@ -8,6 +8,7 @@ compared with the command lines the launcher script prints (``--print-commands``
 from __future__ import annotations
 
 import importlib.util
+import re
 import subprocess
 import sys
 import types
@@ -112,7 +113,11 @@ def test_launch_file_and_launcher_script_start_the_same_stack(
 ):
     scn = tmp_path / f"{scenario}.yaml"
     text = (ROOT / "config" / "scenarios" / f"{scenario}.yaml").read_text()
-    scn.write_text(text + ("\ncontrol: passive\n" if control == "passive" else ""))
+    if control == "passive":  # the scenario's own 'control' line says so (a key given twice is
+        # refused)
+        text = re.sub(r"(?m)^control:.*$", "control: passive", text)
+        assert "control: passive" in text
+    scn.write_text(text)
     bag_a, bag_b = tmp_path / "a" / "bag", tmp_path / "b" / "bag"
     bag_b.parent.mkdir()
     nodes = _launch_nodes(

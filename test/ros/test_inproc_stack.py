@@ -258,3 +258,17 @@ def test_a_strangers_hip_torques_never_reach_the_simulator(tmp_path):
         for js in msgs["/walker/joint_states"]
         if len(js.effort)
     )
+
+
+def test_a_strangers_run_end_ends_no_node(tmp_path):
+    """Every node ends on the run's end (walker_msgs/RunEnd): one from another node is refused,
+    and the run walks to its own end."""
+    from walker_ros.ros import qos
+
+    forged = _forge("RunEnd", steps=3, ticks=700, status=0, reason="forged")
+    msgs, _ = _attacked_run(tmp_path, [(qos.RUN_END, forged)])
+    ends = [e for e in msgs["/walker/run_end"] if e.reason != "forged"]
+    assert len(ends) == 1 and ends[0].steps == 16
+    _assert_refused_reported_and_recovered(
+        msgs, tmp_path, 16, "slope_estimator", qos.RUN_END, lambda m: False
+    )

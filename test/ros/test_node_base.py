@@ -104,11 +104,11 @@ def test_a_node_that_is_not_stuck_ends_at_once_and_quietly(tmp_path):
     assert took < 3, took
 
 
-def test_every_exit_status_is_distinct_and_in_the_readme_table():
+def test_every_exit_status_is_distinct_and_in_the_documented_table():
     codes = [v for k, v in vars(exit_codes).items() if k.isupper() and isinstance(v, int)]
     assert len(codes) == len(set(codes)) and set(codes) == set(exit_codes.DESCRIPTIONS)
-    readme = (ROOT / "README.md").read_text()
-    table = readme[readme.index("## Exit statuses") : readme.index("## Performance")]
+    page = (ROOT / "docs" / "cli.md").read_text()
+    table = page[page.index("## Exit statuses") : page.index("## Reference")]
     for code in codes:
         assert f"\n| {code} | " in table, code
 

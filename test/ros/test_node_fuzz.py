@@ -75,7 +75,9 @@ def fuzzed(msg_cls) -> list:
 
 
 NODES = ["slope_estimator", "gait_supervisor", "dclf_controller", "swing_controller", "sim"]
-SKIP_TOPICS = {"/parameter_events"}  # rclpy's own, not the node's code
+# /parameter_events: rclpy's own, not the node's code; /walker/run_end: any RunEnd of the run's
+# sim ends the node, by design (a stranger's is refused by the owner check: test_inproc_stack.py)
+SKIP_TOPICS = {"/parameter_events", "/walker/run_end"}
 
 
 @pytest.mark.parametrize("name", NODES)
