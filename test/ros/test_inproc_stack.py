@@ -262,13 +262,15 @@ def test_a_strangers_hip_torques_never_reach_the_simulator(tmp_path):
 
 def test_a_strangers_run_end_ends_no_node(tmp_path):
     """Every node ends on the run's end (walker_msgs/RunEnd): one from another node is refused,
-    and the run walks to its own end."""
+    and the run walks to its own end. (The real end must come after the refusal has drained -
+    1 s after the stranger left - or it is refused too: a run of 40 steps, the stranger gone at
+    step 4.)"""
     from walker_ros.ros import qos
 
     forged = _forge("RunEnd", steps=3, ticks=700, status=0, reason="forged")
-    msgs, _ = _attacked_run(tmp_path, [(qos.RUN_END, forged)])
+    msgs, _ = _attacked_run(tmp_path, [(qos.RUN_END, forged)], start=2, leave=4, steps=40)
     ends = [e for e in msgs["/walker/run_end"] if e.reason != "forged"]
-    assert len(ends) == 1 and ends[0].steps == 16
+    assert len(ends) == 1 and ends[0].steps == 40
     _assert_refused_reported_and_recovered(
-        msgs, tmp_path, 16, "slope_estimator", qos.RUN_END, lambda m: False
+        msgs, tmp_path, 40, "slope_estimator", qos.RUN_END, lambda m: False
     )
