@@ -90,6 +90,19 @@ class InProcessStack:
         self.executor.shutdown()
         return codes
 
+    def run_with(self, *nodes, timeout: float = 600.0) -> dict[str, int]:
+        """``run`` with the test's own ``nodes`` spun beside the stack; afterwards the stack is
+        closed, those nodes destroyed and the context ended (``shutdown``). Each node's status."""
+        for node in nodes:
+            self.add_node(node)
+        try:
+            return self.run(timeout)
+        finally:
+            self.close()
+            for node in nodes:
+                node.destroy_node()
+            self.shutdown()
+
     def shutdown(self) -> None:
         """Close, and end the default context if this stack started it (the test's own nodes on
         it must be destroyed first)."""

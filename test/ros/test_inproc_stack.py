@@ -57,7 +57,6 @@ class _Stranger:
         self.node.create_subscription(
             MidStance, f"/walker/{qos.MID_STANCE}", self.on_mid, qos.EVENTS_READER
         )
-        stack.add_node(self.node)
 
     def on_mid(self, m) -> None:
         from walker_ros.ros import qos
@@ -83,12 +82,7 @@ class _Stranger:
 def _attacked_run(tmp_path, sends, start=2, leave=6, steps=16):
     stack = InProcessStack(tmp_path, PAPER, steps=steps)
     stranger = _Stranger(stack, sends, start, leave)
-    try:
-        codes = stack.run(timeout=600)
-    finally:
-        stack.close()
-        stranger.node.destroy_node()
-        stack.shutdown()
+    codes = stack.run_with(stranger.node)
     assert set(codes.values()) == {0}, codes  # no fall, every node ended with the run
     assert stranger.sent == len(sends) and stranger.gone_at is not None
     return read_topics(stack.bag), stranger
@@ -177,13 +171,7 @@ def test_a_strangers_clock_far_ahead_makes_no_gap_and_moves_no_clock(tmp_path):
     from sensor_msgs.msg import JointState
 
     node.create_subscription(JointState, "/walker/joint_states", on_js, qos.CONTROL, raw=True)
-    stack.add_node(node)
-    try:
-        codes = stack.run(timeout=600)
-    finally:
-        stack.close()
-        node.destroy_node()
-        stack.shutdown()
+    codes = stack.run_with(node)
     assert sent and codes["recorder"] == 0, codes  # not 9: nothing was lost
     msgs = read_topics(stack.bag)
     assert rejected_by(msgs, "recorder").get("/clock", 0) >= 1
@@ -240,13 +228,7 @@ def test_a_strangers_hip_torques_never_reach_the_simulator(tmp_path):
     node.create_subscription(
         JointState, f"/walker/{qos.JOINT_STATES}", forge, qos.CONTROL, raw=True
     )
-    stack.add_node(node)
-    try:
-        codes = stack.run(timeout=600)
-    finally:
-        stack.close()
-        node.destroy_node()
-        stack.shutdown()
+    codes = stack.run_with(node)
     assert set(codes.values()) == {0}, codes  # the walker did not fall
     assert sent[0] > 50
     msgs = read_topics(stack.bag)

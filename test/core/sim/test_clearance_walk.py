@@ -8,6 +8,7 @@ import math
 
 import numpy as np
 import pytest
+from reference_dop853 import _mid, _strike  # the reference's own events (mid-stance, strike)
 from scipy.integrate import solve_ivp
 
 from walker_ros.analysis.robustness import walked
@@ -34,22 +35,6 @@ def _eq4_under_constraint(plan, slope):
         return [thd, phd, s, acc]
 
     return f
-
-
-def _mid(t, y):
-    return y[0]
-
-
-_mid.terminal = True
-_mid.direction = -1
-
-
-def _strike(t, y):
-    return y[1] - 2.0 * y[0]
-
-
-_strike.terminal = True
-_strike.direction = 1
 
 
 @pytest.mark.parametrize(
