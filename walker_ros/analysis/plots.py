@@ -243,11 +243,13 @@ def energy_figure(run: RunData, out: Path, foot_mass_ratio: float = 0.01) -> tup
         handles.append(matplotlib.patches.Patch(color=style.C["push_off"]))
         labels.append(r"push-off $P_k^2/2$")
     a.bar(k + 0.2, hip_abs, width=0.4, facecolor="none", edgecolor=style.C["hip"], lw=0.6)
-    a.bar(k + 0.2, hip, width=0.4, color=style.C["hip"])
-    handles.append(matplotlib.patches.Patch(color=style.C["hip"]))
-    labels.append(rf"hip work, positive $\times\, m/M = {foot_mass_ratio:g}$")
+    # a bag run does not carry the hip work's split: the legend names only what is drawn
+    if np.any(np.isfinite(hip)):
+        a.bar(k + 0.2, hip, width=0.4, color=style.C["hip"])
+        handles.append(matplotlib.patches.Patch(color=style.C["hip"]))
+        labels.append(rf"hip work, positive $\times\, m/M = {foot_mass_ratio:g}$")
     handles.append(matplotlib.patches.Patch(facecolor="none", edgecolor=style.C["hip"]))
-    labels.append("hip work, absolute")
+    labels.append(r"hip work, absolute $\times\, m/M$")
     a.set_xlabel(style.label("k", "none", "step"))
     a.set_ylabel(style.label("W", "work", "work per step"))
     style.legend_above(fig, 2, handles, labels, title=run.name.replace("_", " "))
