@@ -71,7 +71,8 @@ SIM = (
         "command_timeout_s",
         2.0,
         "lockstep: wall seconds to wait for a torque or step command; then the rest of "
-        "that step is passive (zero hip torque, no push-off) (0: wait forever)",
+        "that step goes on its swing plan's feed-forward (no torque) or passive (no step "
+        "command: zero hip torque, no push-off) (0: wait forever)",
         (0.0, 3600.0),
     ),
     ParamSpec(

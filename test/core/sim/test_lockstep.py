@@ -712,3 +712,51 @@ def test_a_controller_that_never_answers_leaves_the_swing_on_its_plan_by_feed_fo
     held, worst_held, _, _, _ = _realtime_step(lambda tick: True, hold_instead=True, extra=extra)
     assert n > 50  # every tick late: the latest torque held is zero (the passive swing)
     assert ff < 1e-3 * held and worst_ff < 1e-3 * worst_held, (ff, held, worst_ff, worst_held)
+
+
+class _SwingDiesAt(SimProtocol):
+    """The in-process loop's protocol with a swing controller that stops answering at a tick:
+    that tick's torque times out (the clock jumps past ``command_timeout_s``); the controller
+    answers again from the next tick on (restarted at once)."""
+
+    kill_tick: int | None = None
+    notes: list[str] = []
+
+    def torque_answer(self, tick, step, swing_active, effort):
+        if self.kill_tick is not None and tick >= self.kill_tick:
+            type(self).kill_tick = None
+            real = self.clock
+            self.clock = lambda: real() + 1e6
+            self.check_timeouts()
+            self.clock = real
+            return
+        super().torque_answer(tick, step, swing_active, effort)
+
+
+@pytest.mark.parametrize("planner", PLANNERS)
+def test_a_swing_controller_lost_at_any_phase_of_a_step_leaves_the_step_on_its_plan(
+    planner, monkeypatch
+):
+    """Killed at any tick of a step (every fourth from mid-stance to mid-stance), the rest of
+    the step goes on the plan's feed-forward: no fall, and a kill before the strike still strikes
+    at the commanded step angle (within 5e-4 rad: open loop from the kill on). (Passive instead, 15 of 83 kill phases fell with the clearance
+    swing, which lets go of a leg it holds high.)"""
+    import walker_ros.core.sim.closed_loop as closed_loop
+
+    scn = parse_scenario({**SCN, "steps": 4, "swing_planner": planner})
+    cfg = LoopConfig()
+    plain = run_scenario(scn, cfg).rows
+    k_mid, k_next = round(plain[2].time / cfg.tick), round(plain[3].time / cfg.tick)
+    k_strike = round(plain[2].strike_time / cfg.tick)
+    monkeypatch.setattr(closed_loop, "SimProtocol", _SwingDiesAt)
+    on_plan = 0
+    for kill in range(k_mid, k_next, 4):
+        _SwingDiesAt.kill_tick = kill
+        res = run_scenario(scn, cfg)
+        assert _SwingDiesAt.kill_tick is None, "the kill tick was never reached"
+        assert not res.fell, (kill - k_mid, res.fall_reason)
+        if kill < k_strike - 1:
+            row = res.rows[2]
+            assert abs(row.phi_strike - row.phi_command) < 5e-4, (kill - k_mid, row)
+            on_plan += 1
+    assert on_plan > 20

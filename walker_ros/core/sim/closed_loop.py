@@ -358,7 +358,11 @@ def run_scenario(
         outputs.clear()
         waiting = protocol.waiting
         if waiting == WAIT_COMMAND and command is not None:
-            protocol.step_command(command.step, command.push_off)
+            protocol.step_command(
+                command.step,
+                command.push_off,
+                (command.phi_strike, command.theta_dot_mid, command.slope_est_rad),
+            )
             command = None
         elif waiting == WAIT_TORQUE and torque is not None:
             protocol.torque_answer(*torque)

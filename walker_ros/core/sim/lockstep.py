@@ -31,9 +31,14 @@ Rules (the README's lockstep section):
   *stale* - both are counted and ignored, the controller answers again when it knows more;
 - until a controller has answered once, the simulator waits for it up to
   ``first_answer_timeout_s`` (a graph started node by node may still be discovering itself);
-- a controller that does not answer within ``command_timeout_s`` makes the rest of the step
-  passive (zero hip torque, no push-off: the safe fallback); control is tried again at the next
-  mid-stance and resumes with the first answer;
+- a swing controller that does not answer a torque within ``command_timeout_s`` is replaced for
+  the rest of the step by the feed-forward of the plan it holds (``late_tick_torque``, as a late
+  realtime tick; the step command's push-off is kept); a DCLF controller that sends no step
+  command, or a step without a plan, goes passive (zero hip torque, no push-off). Why not passive
+  for both: with the ``clearance`` swing, a swing leg let go mid-swing falls on its own weight
+  and the walker falls in about one kill phase in six (measured in process, every third tick of
+  a step: 15 of 83 phases fell, none with the plan's feed-forward). Control is tried again at the
+  next mid-stance and resumes with the first answer;
 - a push-off answer that does not come within ``command_timeout_s`` of its contact is replaced by
   the push-off of step k's mid-stance command (the fallback); an answer for another step, or one
   that comes when no contact waits, is *old* (counted, ignored);
@@ -211,6 +216,10 @@ class SimProtocol:
         self.asked_at = 0.0
         self.degraded: set[str] = set()  # controller inputs currently replaced by the fallback
         self.passive_step: int | None = None  # a step that runs passive after a timeout
+        self.feedforward_step: int | None = None  # a step on its plan's feed-forward (timeout)
+        # lockstep: the inputs of the step command taken (step, phi_strike, theta'_mid, slope),
+        # for the plan of a torque timeout
+        self.plan_inputs: tuple[int, float, float, float] | None = None
         self.last_mid_step = -1
         self.late_ticks = 0
         self.late_commands = 0
@@ -266,10 +275,14 @@ class SimProtocol:
             req = self.runner.tick_due()
             if req is not None:
                 self._publish_tick(req)
-                if self.p.controlled and self.passive_step != self.runner.sim.step:
+                step = self.runner.sim.step
+                if self.feedforward_step == step:
+                    self.tau = self.late_tick_torque(req)
+                elif self.p.controlled and self.passive_step != step:
                     self._wait_for(WAIT_TORQUE)
                     return
-                self.tau = 0.0
+                else:
+                    self.tau = 0.0
             self._handle(self.runner.advance(self.tau))
 
     def realtime_tick(self) -> None:
@@ -334,7 +347,7 @@ class SimProtocol:
         tau = feedforward_torque(swing, req.time - t_mid, self.runner.dt, m.theta, m.theta_dot,
                                  swing.slope_rad)  # fmt: skip
         last = self.latest_torque
-        if last is not None and last[1:3] == (sim.step, True) and last[0] < req.tick:
+        if last is not None and last[1:3] == (sim.step, True) and 0 < req.tick - last[0] <= 2:
             left = time_to_strike(m.theta, m.theta_dot, swing.phi_strike, swing.slope_rad)
             if left < 2.0 * self.runner.dt:  # the strike aim's torque, meant to be held to it
                 tau = last[3]
@@ -402,7 +415,8 @@ class SimProtocol:
             self._finish(EXIT_DONE, "done")
             return
         if self.p.controlled and not self.p.realtime:
-            self.passive_step = None  # try control again
+            self.passive_step = self.feedforward_step = None  # try control again
+            self.rt_plan = self.plan_inputs = None
             self._wait_for(WAIT_COMMAND)
 
     def _contact(self, rep: ContactReport) -> None:
@@ -483,31 +497,33 @@ class SimProtocol:
         if self.p.realtime:
             if step == sim.step and sim.phase is Phase.TO_STRIKE:
                 sim.push_off = push_off
-                mid = self.rt_mid
-                if plan_inputs is not None and mid is not None and mid[0] == step:
-                    phi_strike, theta_dot_mid, slope_est = plan_inputs
-                    try:  # the plan the swing controller makes (swing_controller_node)
-                        plan = make_plan(
-                            self.p.swing_planner,
-                            step,
-                            mid[2].phi,
-                            mid[2].phi_dot,
-                            phi_strike,
-                            theta_dot_mid,
-                            slope_est,
-                        )
-                        self.rt_plan = (step, mid[1], plan)
-                    except ValueError:  # the controller cannot plan it either: no plan
-                        self.rt_plan = None
+                if plan_inputs is not None:
+                    self._make_plan(step, *plan_inputs)
             else:
                 self.late_commands += 1
             return
         if self.waiting == WAIT_COMMAND and step == self.last_mid_step:
             sim.push_off = push_off
+            if plan_inputs is not None:  # planned only if a torque times out (lockstep)
+                self.plan_inputs = (step, *plan_inputs)
             self.answered.add(WAIT_COMMAND)
             self._resume(WAIT_COMMAND)
         else:
             self.counters["old step commands"] += 1
+
+    def _make_plan(self, step: int, phi_strike: float, theta_dot_mid: float, slope: float) -> None:
+        """The plan the swing controller makes of step ``step``'s command
+        (``swing_controller_node``), from the state measured at its mid-stance."""
+        mid = self.rt_mid
+        self.rt_plan = None
+        if mid is None or mid[0] != step:
+            return
+        try:
+            plan = make_plan(self.p.swing_planner, step, mid[2].phi, mid[2].phi_dot, phi_strike,
+                             theta_dot_mid, slope)  # fmt: skip
+        except ValueError:  # the controller cannot plan it either: no plan
+            return
+        self.rt_plan = (step, mid[1], plan)
 
     def push_off_answer(self, step: int, push_off: float) -> None:
         """The push-off for the contact that ends step ``step``, chosen at the contact; raises
@@ -669,14 +685,22 @@ class SimProtocol:
             if what == WAIT_TORQUE
             else f"no step command for step {self.last_mid_step}"
         )
+        if what == WAIT_TORQUE and self.plan_inputs is not None and self.plan_inputs[0] == step:
+            self._make_plan(*self.plan_inputs)
+        if what == WAIT_TORQUE and self.rt_plan is not None and self.rt_plan[0] == step:
+            fallback = "goes on the feed-forward of its plan (the step command's push-off kept)"
+            self.feedforward_step = step
+            self.tau = self.late_tick_torque(self.req) if self.req is not None else 0.0
+        else:
+            fallback = "goes on passive (zero hip torque, no push-off)"
+            self.passive_step = step
+            self.tau = 0.0
+            self.runner.sim.push_off = 0.0
         msg = (
-            f"{detail} within {limit} s: fallback, step {step} goes on passive (zero hip torque, "
-            "no push-off); control resumes when the controller answers"
+            f"{detail} within {limit} s: fallback, step {step} {fallback}; control resumes when "
+            "the controller answers"
         )
         self.degraded.add(what)
         self.emit(Note("warn", msg, ("warn", msg)))
-        self.passive_step = step
-        self.tau = 0.0
-        self.runner.sim.push_off = 0.0
         self.waiting = None
         self._run()
