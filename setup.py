@@ -14,6 +14,7 @@ EXECUTABLES = {
     "walker_analyze": "walker_ros.cli.analyze:main",
     "walker_sweep": "walker_ros.cli.sweep:main",
     "walker_replay": "walker_ros.cli.replay:main",
+    "walker_stack": "walker_ros.cli.stack:main",
     "walker_stack_params": "walker_ros.cli.stack_params:main",
     "walker_param": "walker_ros.cli.param:main",
     "walker_docs": "walker_ros.cli.docs:main",

@@ -1,7 +1,7 @@
 """The walker node stack for a full ROS 2 install: ``ros2 launch walker_ros walker_stack.launch.py
 scenario:=paper_1_push bag:=bag1 [mode:=lockstep|realtime] [lambda:=0.3] [steps:=N]``.
 
-The same stack as ``scripts/walker_stack.sh``, built from the same one table
+The same stack as ``walker_stack``, built from the same one table
 (``walker_ros.cli.stack_params.STACK_NODES``: names, executables, parameter files) and the same
 overlay (``stack_params.overlay``, written next to the bag as ``<bag>.logs/scenario_params.yaml``):
 every node gets ``config/walker.yaml``, its own file and the overlay, in that order. The run ends

@@ -9,7 +9,7 @@ OUT=out/demo
 rm -rf "$OUT"
 mkdir -p "$OUT"
 echo "== 1/3 the node stack on config/scenarios/paper_2_changing_slope.yaml (lockstep) =="
-scripts/walker_stack.sh --scenario config/scenarios/paper_2_changing_slope.yaml --bag "$OUT/bag"
+walker_stack --scenario config/scenarios/paper_2_changing_slope.yaml --bag "$OUT/bag"
 echo
 echo "== 2/3 analysis of the bag (tables, figures, report; the animation on request) =="
 walker_analyze "$OUT/bag" --out "$OUT/analysis" --no-gif

@@ -31,7 +31,7 @@ export RMW_IMPLEMENTATION="${RMW_IMPLEMENTATION:-rmw_fastrtps_cpp}"
 export ROS_AUTOMATIC_DISCOVERY_RANGE="${ROS_AUTOMATIC_DISCOVERY_RANGE:-SUBNET}"
 export FASTDDS_DEFAULT_PROFILES_FILE="${FASTDDS_DEFAULT_PROFILES_FILE:-${_walker_root}/config/fastdds_localhost.xml}"
 # A domain the user did not name is marked as this file's default: the launcher then walks in a
-# free domain of its own (scripts/walker_stack.sh), and keeps one the user exported.
+# free domain of its own (walker_stack), and keeps one the user exported.
 if [[ -z "${ROS_DOMAIN_ID:-}" ]]; then
   export ROS_DOMAIN_ID=42 WALKER_ROS_DEFAULT_DOMAIN=42
 fi

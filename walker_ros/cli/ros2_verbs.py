@@ -42,7 +42,7 @@ INSTEAD = {
     ("bag", "reindex"): "walker_bag repair BAG",
     ("bag",): "walker_bag (info, repair) and walker_replay BAG",
     ("topic", "pub"): "walker_push --impulse J [--at-step K] (the only input a user sends)",
-    ("launch",): "scripts/walker_stack.sh --scenario FILE --bag DIR",
+    ("launch",): "walker_stack --scenario FILE --bag DIR",
 }
 VERBS = ("run", "pkg", "node", "topic", "param")
 SPIN_S = 2.0  # default discovery time (Fast DDS matched in ~2.6 s at worst here)

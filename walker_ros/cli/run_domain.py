@@ -1,4 +1,4 @@
-"""The ROS domain of a launcher run: each run of ``scripts/walker_stack.sh`` walks in a domain of
+"""The ROS domain of a launcher run: each run of ``walker_stack`` walks in a domain of
 its own (a closed world: no other run's or tool's messages reach it) unless the user names one.
 
 The launcher holds an exclusive ``flock`` on ``<tmp>/walker_ros_test_domain_<N>.lock`` for as
@@ -6,8 +6,8 @@ long as it (or any node it started) runs - the same lock files the test harness 
 sessions - and writes the domain into the run's logs directory (``<bag>.logs/ros_domain_id``),
 so that the tools join it: ``walker_push --run BAG`` (or ``--domain N``), ``walker_param --run
 BAG``, ``walker_replay --run BAG``. This module reads that file and claims a domain for a tool
-(``claim_free_domain``: ``walker_replay``, the test harness); the launcher claims its own with
-``flock -n`` on the first free one of the same candidates.
+(``claim_free_domain``: ``walker_replay``, the test harness); the launcher claims its own the same
+way (``stack.claim_domain``, its probe in a child process).
 """
 
 from __future__ import annotations
@@ -84,7 +84,7 @@ def domain_of_run(run: Path) -> int:
     except InputFileError as exc:
         raise ValueError(
             f"{run} is not a launcher run ({exc}); give the --bag "
-            "directory of a run started by scripts/walker_stack.sh, or --domain N"
+            "directory of a run started by walker_stack, or --domain N"
         ) from None
     if not text.isdigit() or not 0 <= int(text) <= MAX_DOMAIN:
         raise ValueError(f"{f} does not hold a ROS domain id (0-{MAX_DOMAIN}): {text[:40]!r}")

@@ -3,7 +3,7 @@ scenario.
 
 ``STACK_NODES`` lists every node of the stack in start order: its name, executable and parameters
 file (in ``share/walker_ros/config``), and whether only a controlled (DCLF) run needs it. Both
-``scripts/walker_stack.sh`` (through ``--nodes``) and ``launch/walker_stack.launch.py`` start the
+``walker_stack`` (``walker_ros/cli/stack.py``) and ``launch/walker_stack.launch.py`` start the
 nodes from it, each with ``config/walker.yaml``, its own file and the overlay, in that order.
 
 The overlay (``--out``) gives every node the scenario file (``/**: scenario``: each node takes what

@@ -817,7 +817,7 @@ class _StopSignals:
         os._exit(self.code if self.code is not None else exit_codes.STOP_HUNG)
 
 
-#: environment variable naming the launcher's pid (scripts/walker_stack.sh sets it): a node ends
+#: environment variable naming the launcher's pid (walker_stack sets it): a node ends
 #: itself (as on SIGTERM: the recorder drains and closes its bag) when that process is gone
 LAUNCHER_PID_ENV = "WALKER_LAUNCHER_PID"
 

@@ -688,16 +688,16 @@ class SimProtocol:
         if what == WAIT_TORQUE and self.plan_inputs is not None and self.plan_inputs[0] == step:
             self._make_plan(*self.plan_inputs)
         if what == WAIT_TORQUE and self.rt_plan is not None and self.rt_plan[0] == step:
-            fallback = "goes on the feed-forward of its plan (the step command's push-off kept)"
+            how = "goes on the feed-forward of its plan (the step command's push-off kept)"
             self.feedforward_step = step
             self.tau = self.late_tick_torque(self.req) if self.req is not None else 0.0
         else:
-            fallback = "goes on passive (zero hip torque, no push-off)"
+            how = "goes on passive (zero hip torque, no push-off)"
             self.passive_step = step
             self.tau = 0.0
             self.runner.sim.push_off = 0.0
         msg = (
-            f"{detail} within {limit} s: fallback, step {step} {fallback}; control resumes when "
+            f"{detail} within {limit} s: fallback, step {step} {how}; control resumes when "
             "the controller answers"
         )
         self.degraded.add(what)
