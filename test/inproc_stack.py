@@ -109,3 +109,16 @@ class InProcessStack:
         self.close()
         if self.owns_context and self.rclpy.ok():
             self.rclpy.shutdown()
+
+
+def record_bag(directory: Path, scenario: Path, steps: int | None = None) -> Path:
+    """A run of ``scenario`` recorded in process to ``directory/bag`` (what the launcher's run
+    records, without starting a process): for tests about bags, the analysis and replay. Every
+    node must end with status 0 (the sim's run done, the recorder's bag complete)."""
+    stack = InProcessStack(directory, scenario, steps, bag=directory / "bag")
+    try:
+        codes = stack.run()
+    finally:
+        stack.shutdown()
+    assert codes and all(c == 0 for c in codes.values()), codes
+    return stack.bag

@@ -12,7 +12,8 @@ import numpy as np
 import pytest
 from conftest import PYTHON, ROOT
 from helpers.bags import chunk_spans
-from stack_helpers import run_stack, run_walker_sim
+from inproc_stack import record_bag
+from stack_helpers import run_walker_sim
 
 SCENARIO = ROOT / "config" / "scenarios" / "paper_2_changing_slope.yaml"
 
@@ -22,8 +23,7 @@ STEPS = 11
 @pytest.fixture(scope="module")
 def runs(tmp_path_factory):
     d = tmp_path_factory.mktemp("analysis")
-    res = run_stack(d / "bag", SCENARIO, STEPS)
-    assert res.returncode == 0, res.stdout + res.stderr
+    record_bag(d, SCENARIO, STEPS)  # in process: the bag a launcher run records
     run_walker_sim(d / "sim", SCENARIO, STEPS)
     return d
 
