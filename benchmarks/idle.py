@@ -1,4 +1,5 @@
-"""Idle target: CPU of each node while nothing happens (the simulator waiting for its graph)."""
+"""Idle target: CPU of each node while nothing happens (the simulator waiting for its graph),
+measured once every node has said it is ready and a few seconds more (start-up is not idle)."""
 
 from __future__ import annotations
 
@@ -20,13 +21,26 @@ NODES = [
 ]
 
 
+SETTLE_S = 5.0  # after the last node's "ready": discovery's first burst is over
+
+
+def _wait_ready(logs: dict[str, Path], timeout_s: float = 120.0) -> None:
+    end = time.monotonic() + timeout_s
+    while time.monotonic() < end:
+        if all(": ready" in p.read_text(errors="replace") for p in logs.values()):
+            return
+        time.sleep(0.2)
+    missing = [n for n, p in logs.items() if ": ready" not in p.read_text(errors="replace")]
+    raise RuntimeError(f"idle benchmark: {missing} never said ready")
+
+
 def run(report, seconds: float = 10.0) -> None:
     from ament_index_python.packages import get_package_prefix
 
     prefix = Path(get_package_prefix("walker_ros")) / "lib" / "walker_ros"
     env = dict(os.environ, ROS_DOMAIN_ID=str(int(os.environ.get("ROS_DOMAIN_ID", "42")) + 50))
     with tempfile.TemporaryDirectory() as d:
-        procs = {}
+        procs, logs = {}, {}
         for n in NODES:
             args = ["--ros-args", "-p", f"bag_path:={d}/bag"] if n == "recorder_node" else []
             if n == "sim_node":
@@ -37,13 +51,13 @@ def run(report, seconds: float = 10.0) -> None:
                     "-p",
                     "start_timeout_s:=3600.0",
                 ]
-            procs[n] = subprocess.Popen(
-                [str(prefix / n), *args],
-                env=env,
-                stdout=subprocess.DEVNULL,
-                stderr=subprocess.DEVNULL,
-            )
-        time.sleep(4.0)
+            logs[n] = Path(d) / f"{n}.log"
+            with open(logs[n], "wb") as log:
+                procs[n] = subprocess.Popen(
+                    [str(prefix / n), *args], env=env, stdout=log, stderr=subprocess.STDOUT
+                )
+        _wait_ready(logs)
+        time.sleep(SETTLE_S)
         c0 = {n: cpu_seconds(p.pid) for n, p in procs.items()}
         time.sleep(seconds)
         use = {n: (cpu_seconds(p.pid) - c0[n]) / seconds for n, p in procs.items()}

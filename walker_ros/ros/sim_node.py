@@ -180,8 +180,7 @@ class SimNode(WalkerNode):
                 owner=p["recorder_node"].rstrip("/").rsplit("/", 1)[-1],
             )
         self.start_timer = self.wall_timer(0.1, self.try_start)
-        if lockstep:
-            self.watchdog = self.wall_timer(0.05, self.proto.check_timeouts)
+        self.watchdog = None  # lockstep: the protocol's timeouts, checked once the run started
 
     def ready_details(self) -> str:
         p, scn = self.p, self.scn
@@ -240,7 +239,9 @@ class SimNode(WalkerNode):
         self.get_logger().info("graph connected: walking")
         self.t_wall_start = time.monotonic()
         self.proto.start()
-        if self.proto.p.realtime:
+        if not self.proto.p.realtime:
+            self.watchdog = self.wall_timer(0.05, self.proto.check_timeouts)
+        else:
             if self.p["realtime_priority"]:
                 self.raise_priority(self.p["realtime_priority"])
             period = self.ts.tick_seconds / self.p["real_time_factor"]
