@@ -311,14 +311,15 @@ class SimNode(WalkerNode):
                 if not pub.wait_for_all_acked(Duration(seconds=left)):
                     self.counters["acknowledgement waits timed out"] += 1
         ns = self.ts.tick_ns(req.tick)
-        # /clock first, so that a node on sim time has reached tick N when data stamped N
-        # arrives; then the joint state, which the controllers start on, as serialized bytes
+        # The joint state first: the swing controller starts on it while the sim publishes
+        # /clock (no walker node reads /clock - each follows the stamps it takes - so nothing
+        # waits for the clock to reach tick N first; the recorder takes both). Serialized bytes
         # (walker_ros.cdr: the same bytes, no message objects).
         self.set_sim_time_ns(ns)
-        self.pub_clock.publish(cdr.CLOCK.pack(*divmod(ns, 1_000_000_000)))
         js = joint_state_bytes(ns, req.measured, out.previous_tau, self.si)
         self.pub_js.publish(js)
         self.pending_js = js
+        self.pub_clock.publish(cdr.CLOCK.pack(*divmod(ns, 1_000_000_000)))
         if self.marker_every and req.tick % self.marker_every == 0:
             pz = pose(self.feet.stance_foot, req.state, out.slope_rad)
             self.pub_markers.publish(self.marker_bytes.encode(ns, pz, out.slope_rad))
