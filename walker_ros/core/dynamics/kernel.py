@@ -18,6 +18,7 @@ import math
 
 import numpy as np
 
+from walker_ros.core.dynamics import roots
 from walker_ros.core.dynamics.guards import crosses, event_value
 from walker_ros.core.dynamics.jit import AVAILABLE, njit
 from walker_ros.core.dynamics.swing_dynamics import swing_accelerations
@@ -44,32 +45,18 @@ def rk4(th, thd, ph, phd, h, slope, tau):  # pragma: no cover - compiled
 
 
 @njit(cache=True, nogil=True)
-def locate(th, thd, ph, phd, h, g0, g1, code, slope, tau):  # pragma: no cover - compiled
+def locate(th, thd, ph, phd, h, g0, g1, code, slope, tau, st_h):  # pragma: no cover - compiled
     """Step size in (0, h] at which the guard ``code`` of one RK4 step from the start is zero
-    (Illinois regula falsi), and the state there."""
-    lo, hi, glo, ghi = 0.0, h, g0, g1
-    side = 0
-    s = h
-    st = rk4(th, thd, ph, phd, h, slope, tau)
+    (Illinois regula falsi: ``roots.trial``, ``roots.narrow``), and the state there; ``st_h``
+    is the state after the whole step ``h``."""
+    b = (0.0, h, g0, g1, 0)
+    s, st = h, st_h
     for _ in range(80):
-        s = (lo * ghi - hi * glo) / (ghi - glo) if ghi != glo else 0.5 * (lo + hi)
-        if not lo < s < hi:
-            s = 0.5 * (lo + hi)
+        s = roots.trial(b)
         st = rk4(th, thd, ph, phd, s, slope, tau)
         gs = event_value(code, st[0], st[1], st[2], st[3], slope)
-        if gs == 0.0 or hi - lo <= 4e-16 * max(1.0, h):
-            break
-        if (gs < 0.0) == (glo < 0.0):
-            lo, glo = s, gs
-            if side == -1:
-                ghi *= 0.5
-            side = -1
-        else:
-            hi, ghi = s, gs
-            if side == 1:
-                glo *= 0.5
-            side = 1
-        if abs(gs) < 1e-15:
+        b, done = roots.narrow(b, s, gs, 4e-16 * max(1.0, h), 1e-15)
+        if done:
             break
     return s, st
 
@@ -100,7 +87,7 @@ def integrate(th, thd, ph, phd, duration, slope, tau, codes, directions, max_sub
         hit_st = nxt
         for j in range(m):
             if crosses(g_prev[j], g_next[j], directions[j]):
-                s, st = locate(th, thd, ph, phd, h, g_prev[j], g_next[j], codes[j], slope, tau)
+                s, st = locate(th, thd, ph, phd, h, g_prev[j], g_next[j], codes[j], slope, tau, nxt)
                 if hit < 0 or s < hit_s:  # the earliest of several crossings wins
                     hit, hit_s, hit_st = j, s, st
         if hit >= 0:

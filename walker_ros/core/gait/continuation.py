@@ -29,6 +29,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from walker_ros.core.dynamics.roots import illinois
+
 Residual = Callable[[np.ndarray], np.ndarray]
 #: test(u, dG(u), oriented unit tangent) -> float
 Test = Callable[[np.ndarray, np.ndarray, np.ndarray], float]
@@ -189,30 +191,13 @@ class Continuation:
         """The zero of test ``name`` between the consecutive points ``base`` and ``nxt``
         (values f0, f1 of opposite signs): Illinois regula falsi in the arclength."""
         f = self._test(name)
-        lo, hi = 0.0, float(base.tangent @ (nxt.u - base.u))
-        flo, fhi = f0, f1
-        best, side = nxt, 0
-        for _ in range(60):
-            s = (lo * fhi - hi * flo) / (fhi - flo) if fhi != flo else 0.5 * (lo + hi)
-            if not lo < s < hi:
-                s = 0.5 * (lo + hi)
+
+        def value_at(s: float) -> tuple[float, Point]:
             pt = self.point_at(base, s)
-            fs = float(f(pt.u, pt.jac, pt.tangent))
-            best = pt
-            if fs == 0.0 or hi - lo < 1e-14:
-                break
-            if (fs < 0.0) == (flo < 0.0):
-                lo, flo = s, fs
-                if side == -1:
-                    fhi *= 0.5
-                side = -1
-            else:
-                hi, fhi = s, fs
-                if side == 1:
-                    flo *= 0.5
-                side = 1
-            if abs(fs) < 1e-13:
-                break
+            return float(f(pt.u, pt.jac, pt.tangent)), pt
+
+        hi = float(base.tangent @ (nxt.u - base.u))
+        _, best = illinois(value_at, 0.0, hi, f0, f1, nxt, 60, 1e-14, 1e-13)
         return best
 
     # -- the run ------------------------------------------------------------------------------
