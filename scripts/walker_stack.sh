@@ -113,7 +113,7 @@ fi
 
 set -m  # each node in its own process group: Ctrl-C reaches this script, which stops them
 export WALKER_LAUNCHER_PID=$$  # every node ends itself (the recorder closing the bag) when this
-# script is gone, even after a kill -9 (walker_ros/ros/node_base.py, watch_launcher)
+# script is gone, even after a kill -9 (walker_ros/ros/process.py, watch_launcher)
 declare -A PIDS=()
 ORDER=()
 start_node() {  # name executable params-files(comma-separated) [node ...: a container's]

@@ -32,7 +32,7 @@ def test_a_changed_parameter_makes_the_page_differ(monkeypatch):
         s if s is not spec else type(s)(s.name, 0.25, s.description, s.range)
         for s in node_params.DCLF_CONTROLLER
     )
-    from walker_ros.ros import dclf_controller_node
+    from walker_ros.ros.nodes import dclf_controller_node
 
     monkeypatch.setattr(dclf_controller_node.DclfControllerNode, "PARAMS", changed)
     page = (ROOT / "docs/nodes.md").read_text()

@@ -1,116 +1,10 @@
-"""run_node's stop on SIGINT/SIGTERM (walker_ros/ros/node_base.py): a node ends itself when its
-main thread is stuck, printing where each thread was, instead of waiting for a launcher's SIGKILL;
-with STOP_HUNG if its work was not done, with its own status if only the teardown hung."""
+"""The publish/subscribe base of the nodes (walker_ros/ros/node_base.py): parameter events
+stamped in sim time, and a message for several step joins (put_steps).
+"""
 
 from __future__ import annotations
 
-import signal
-import subprocess
-import time
-
 import pytest
-from conftest import PYTHON, ROOT
-
-from walker_ros import exit_codes
-
-NODE = """
-import ctypes, sys, time
-from walker_ros.ros.node_base import WalkerNode, run_node
-
-libc = ctypes.CDLL(None)
-
-
-def stuck_in_c():  # a C call that a Python signal handler cannot interrupt for good
-    while True:
-        libc.usleep(200000)
-
-
-class Hang(WalkerNode):
-    STOP_GRACE_S = 1.0
-
-    def __init__(self):
-        super().__init__("hang_test_node")
-        self.wall_timer(0.05, self.tick)
-        print("spinning", flush=True)
-
-    def tick(self):
-        if "{where}" == "callback":
-            stuck_in_c()
-
-    def on_shutdown(self):
-        if "{where}" == "on_shutdown":
-            stuck_in_c()
-
-    def destroy_node(self):
-        if "{where}" == "teardown":
-            stuck_in_c()
-        super().destroy_node()
-
-
-sys.exit(run_node(Hang, "hang_test_node"))
-"""
-
-
-def _run_and_signal(tmp_path, where: str, sig: int) -> tuple[int, str, float]:
-    script = tmp_path / f"hang_{where}.py"
-    script.write_text(NODE.replace("{where}", where))
-    proc = subprocess.Popen(
-        [PYTHON, str(script)],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.STDOUT,
-        text=True,
-        cwd=ROOT,
-    )
-    try:
-        assert proc.stdout is not None
-        assert proc.stdout.readline().strip() == "spinning"
-        time.sleep(0.5)  # in the spin loop (and, for "callback", stuck in the timer)
-        t0 = time.monotonic()
-        proc.send_signal(sig)
-        out, _ = proc.communicate(timeout=30)
-        return proc.returncode, out, time.monotonic() - t0
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-            proc.wait()
-
-
-@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
-def test_a_node_stuck_in_a_callback_ends_itself_after_its_grace_with_stop_hung(tmp_path, sig):
-    code, out, took = _run_and_signal(tmp_path, "callback", sig)
-    assert code == exit_codes.STOP_HUNG, out
-    assert "did not end after signal" in out and "its work was not done" in out
-    assert "stuck_in_c" in out  # the stack of the stuck main thread is printed
-    assert 0.9 < took < 10, took
-
-
-def test_a_node_stuck_in_on_shutdown_ends_with_stop_hung(tmp_path):
-    code, out, _ = _run_and_signal(tmp_path, "on_shutdown", signal.SIGTERM)
-    assert code == exit_codes.STOP_HUNG, out
-    assert "on_shutdown" in out
-
-
-def test_a_node_whose_work_is_done_but_teardown_hangs_ends_with_its_own_status(tmp_path):
-    code, out, took = _run_and_signal(tmp_path, "teardown", signal.SIGTERM)
-    assert code == exit_codes.OK, out
-    assert "its work was done" in out and "destroy_node" in out
-    assert took < 10, took
-
-
-def test_a_node_that_is_not_stuck_ends_at_once_and_quietly(tmp_path):
-    code, out, took = _run_and_signal(tmp_path, "nowhere", signal.SIGTERM)
-    assert code == exit_codes.OK, out
-    assert "did not end" not in out
-    assert took < 3, took
-
-
-def test_every_exit_status_is_distinct_and_in_the_documented_table():
-    codes = [v for k, v in vars(exit_codes).items() if k.isupper() and isinstance(v, int)]
-    assert len(codes) == len(set(codes)) and set(codes) == set(exit_codes.DESCRIPTIONS)
-    page = (ROOT / "docs" / "cli.md").read_text()
-    table = page[page.index("## Exit statuses") : page.index("## Reference")]
-    for code in codes:
-        assert f"\n| {code} | " in table, code
 
 
 @pytest.mark.parametrize("use_sim_time", [None, True])
@@ -148,46 +42,6 @@ def test_every_parameter_event_of_a_node_is_stamped_in_sim_time(monkeypatch, use
         rclpy.shutdown()
 
 
-@pytest.mark.parametrize("use_pidfd", [True, False])
-def test_a_node_ends_itself_when_the_launcher_it_was_given_is_killed(tmp_path, use_pidfd):
-    """WALKER_LAUNCHER_PID names a process that is not the node's parent (as with a `ros2 run`
-    that keeps its own process between): kill -9 of it ends the node as SIGTERM would."""
-    import os
-
-    script = tmp_path / "watched.py"
-    body = NODE.replace("{where}", "nowhere")
-    if not use_pidfd:  # the polling fallback of systems without pidfd_open
-        body = "import os\ndel os.pidfd_open\n" + body
-    script.write_text(body)
-    launcher = subprocess.Popen(["sleep", "120"])
-    env = dict(os.environ, WALKER_LAUNCHER_PID=str(launcher.pid))
-    proc = subprocess.Popen(
-        [PYTHON, str(script)],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.STDOUT,
-        text=True,
-        cwd=ROOT,
-        env=env,
-    )
-    try:
-        assert proc.stdout is not None
-        assert proc.stdout.readline().strip() == "spinning"
-        time.sleep(1.0)
-        assert proc.poll() is None  # it runs while the launcher does
-        t0 = time.monotonic()
-        launcher.kill()  # left a zombie until reaped: that counts as gone
-        out, _ = proc.communicate(timeout=20)
-        took = time.monotonic() - t0
-    finally:
-        for p in (proc, launcher):
-            if p.poll() is None:
-                p.kill()
-            p.wait()
-    assert proc.returncode == exit_codes.OK, out
-    assert f"the launcher (pid {launcher.pid}) is gone" in out
-    assert took < 3, took
-
-
 def test_a_message_for_several_joins_is_taken_by_each_that_can_place_it_and_rejected_once():
     """WalkerNode.put_steps (the DCLF node's slope estimate serves its mid-stance and its contact
     joins): a step that one join can place is taken there and not counted as rejected; a step
@@ -221,3 +75,4 @@ def test_a_message_for_several_joins_is_taken_by_each_that_can_place_it_and_reje
     assert got == [[(19, {"mid": "m19", "estimate": "e18"})], []] and not node.rejected
     assert WalkerNode.put_steps(node, [mids, contacts], "estimate", 2**31, "x", "/t") == [[], []]
     assert node.rejected == Counter({"/t": 1}) and str(2**31) in node.why[0]
+

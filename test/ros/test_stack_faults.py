@@ -643,12 +643,12 @@ def test_realtime_under_cpu_load_reports_late_ticks_per_step_and_walks(tmp_path)
 
 
 def test_every_parameter_has_a_description_and_a_range_or_choices():
-    from walker_ros.ros.dclf_controller_node import DclfControllerNode
-    from walker_ros.ros.gait_supervisor_node import GaitSupervisorNode
-    from walker_ros.ros.recorder_node import RecorderNode
-    from walker_ros.ros.sim_node import SimNode
-    from walker_ros.ros.slope_estimator_node import SlopeEstimatorNode
-    from walker_ros.ros.swing_controller_node import SwingControllerNode
+    from walker_ros.ros.nodes.dclf_controller_node import DclfControllerNode
+    from walker_ros.ros.nodes.gait_supervisor_node import GaitSupervisorNode
+    from walker_ros.ros.nodes.recorder_node import RecorderNode
+    from walker_ros.ros.nodes.sim_node import SimNode
+    from walker_ros.ros.nodes.slope_estimator_node import SlopeEstimatorNode
+    from walker_ros.ros.nodes.swing_controller_node import SwingControllerNode
 
     for cls in (
         SimNode,

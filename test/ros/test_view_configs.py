@@ -82,8 +82,9 @@ def test_the_view_and_the_recorder_use_one_list_of_every_topic_of_the_stack():
     for topic, (type_name, _profile) in qos.WALKER_TOPICS.items():
         assert qos.msg_class(type_name).__name__ == type_name.rsplit("/", 1)[1], topic
     code = (
-        "import sys, walker_ros.ros.view_node as v; "
-        "assert 'walker_ros.ros.recorder_node' not in sys.modules, 'view imports the recorder'"
+        "import sys, walker_ros.ros.nodes.view_node as v; "
+        "assert 'walker_ros.ros.nodes.recorder_node' not in sys.modules, "
+        "'view imports the recorder'"
     )
     p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT)
     assert p.returncode == 0, p.stderr

@@ -106,7 +106,8 @@ def _param_table(specs) -> list[str]:
 
 
 def params_md() -> str:
-    from walker_ros.ros import container, params, view_node
+    from walker_ros.ros import container, params
+    from walker_ros.ros.nodes import view_node
 
     out = [
         "Shared: every node declares these unless its own table has them "
@@ -121,7 +122,7 @@ def params_md() -> str:
         shared = [*params.SHARED, params.EXIT_ON_RUN_END] if cls.FOLLOWS_RUN_END else params.SHARED
         own = {s.name for s in cls.PARAMS}
         also = [s.name for s in shared if s.name not in own]
-        where = f"`walker_ros/ros/{cls.__module__.rsplit('.', 1)[-1]}.py`, `{cls.__name__}`"
+        where = f"`{cls.__module__.replace('.', '/')}.py`, `{cls.__name__}`"
         if also:
             where += f"; also the shared {', '.join(f'`{n}`' for n in also)}"
         out += [

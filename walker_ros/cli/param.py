@@ -67,8 +67,8 @@ def main(argv: list[str] | None = None) -> int:
             p.error(f"VALUE {args.value[:40]!r} is not a parameter value: {exc}")
 
     rclpy.init(args=[sys.argv[0], *ros_args])
-    from walker_ros.ros.node_base import SimTimeNode
     from walker_ros.ros.qos import NAMESPACE
+    from walker_ros.ros.rclpy_compat import SimTimeNode
 
     # on sim time like the stack: its own parameter events, which a recorder records, are too
     node = SimTimeNode("walker_param", parameter_overrides=[Parameter("use_sim_time", value=True)])

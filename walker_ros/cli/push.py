@@ -73,7 +73,7 @@ def main(argv: list[str] | None = None) -> int:
 
     rclpy.init(args=[sys.argv[0], *ros_args])
     # sim time like every node of the stack: the request is stamped on the sim's clock
-    from walker_ros.ros.node_base import SimTimeNode
+    from walker_ros.ros.rclpy_compat import SimTimeNode
 
     node = SimTimeNode("walker_push", parameter_overrides=[Parameter("use_sim_time", value=True)])
     request_id = random.SystemRandom().getrandbits(63) | 1  # never 0 (0: "no id")

@@ -3,7 +3,7 @@
 ``walker_container sim swing_controller [...] --ros-args --params-file FILE ...`` builds each
 named node (``COMPONENTS``) with the same ``--ros-args`` - parameter files are read per node, by
 the node's own section, exactly as when each runs alone - adds them all to one executor
-(``node_base.make_executor``) and spins until every one has ended (on ``/walker/run_end``, when
+(``process.make_executor``) and spins until every one has ended (on ``/walker/run_end``, when
 the simulator ends its run) or SIGINT/SIGTERM. The numbers are those of the separate processes:
 the nodes are the same classes, and every message still goes through the middleware.
 
@@ -20,12 +20,12 @@ import sys
 
 #: node name -> (module, class) of every node that can be composed
 COMPONENTS: dict[str, tuple[str, str]] = {
-    "sim": ("walker_ros.ros.sim_node", "SimNode"),
-    "slope_estimator": ("walker_ros.ros.slope_estimator_node", "SlopeEstimatorNode"),
-    "gait_supervisor": ("walker_ros.ros.gait_supervisor_node", "GaitSupervisorNode"),
-    "dclf_controller": ("walker_ros.ros.dclf_controller_node", "DclfControllerNode"),
-    "swing_controller": ("walker_ros.ros.swing_controller_node", "SwingControllerNode"),
-    "recorder": ("walker_ros.ros.recorder_node", "RecorderNode"),
+    "sim": ("walker_ros.ros.nodes.sim_node", "SimNode"),
+    "slope_estimator": ("walker_ros.ros.nodes.slope_estimator_node", "SlopeEstimatorNode"),
+    "gait_supervisor": ("walker_ros.ros.nodes.gait_supervisor_node", "GaitSupervisorNode"),
+    "dclf_controller": ("walker_ros.ros.nodes.dclf_controller_node", "DclfControllerNode"),
+    "swing_controller": ("walker_ros.ros.nodes.swing_controller_node", "SwingControllerNode"),
+    "recorder": ("walker_ros.ros.nodes.recorder_node", "RecorderNode"),
 }
 USAGE = (
     "usage: walker_container NODE [NODE ...] [--ros-args --params-file FILE -p NAME:=VALUE ...]\n"
@@ -41,7 +41,7 @@ def component(name: str):
 
 def main(argv: list[str] | None = None) -> int:
     from walker_ros import exit_codes
-    from walker_ros.ros.node_base import run_nodes
+    from walker_ros.ros.process import run_nodes
 
     args = list(sys.argv if argv is None else argv)
     cut = args.index("--ros-args") if "--ros-args" in args else len(args)

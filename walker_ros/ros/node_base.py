@@ -1,43 +1,39 @@
-"""What every walker node shares: checked parameters, safe subscriptions, diagnostics, and a main
-that exits cleanly on SIGINT/SIGTERM and with status 2 and a clear message on bad configuration."""
+"""What every walker node shares: checked parameters, safe (owner-checked, counted) subscriptions
+and counting publishers, the step joins' validate-reject-join, diagnostics and the end of the run.
+
+Running a node (its process: start, signals, the launcher watch, the executor) is
+``walker_ros.ros.process``; the private rclpy internals the base relies on are
+``walker_ros.ros.rclpy_compat``."""
 
 from __future__ import annotations
 
 import importlib
-import signal
-import sys
-import threading
 import time
 from collections import Counter
 from collections.abc import Callable
 from typing import Any
 
-import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock, ClockType
 from rclpy.event_handler import SubscriptionEventCallbacks
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
-from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.serialization import deserialize_message
-from rclpy.signals import SignalHandlerOptions
 from rclpy.time import Time as RclTime
 
 from walker_ros import cdr, exit_codes
 from walker_ros.core.control.step_join import OutOfWindow, StepJoin, StepWindow
-from walker_ros.ros import ownership, profile, qos
+from walker_ros.ros import ownership, profile, qos, rclpy_compat
 from walker_ros.ros.params import (
     EXIT_ON_RUN_END,
     SHARED,
-    ConfigError,
     ParamSpec,
     command_line,
     declare_all,
     given_parameters,
     given_value,
-    set_command_line,
 )
+from walker_ros.ros.rclpy_compat import SimTimeNode
 
 EXIT_OK = exit_codes.OK
 EXIT_CONFIG = exit_codes.BAD_INPUT
@@ -63,33 +59,6 @@ class CountingPublisher:
 
     def __getattr__(self, name: str):
         return getattr(self.pub, name)
-
-
-class SimTimeNode(Node):
-    """A node whose clock is ROS (sim) time from its very first stamp.
-
-    rclpy's ``Node.__init__`` creates the node's clock and then declares ``use_sim_time``, which
-    publishes a parameter event stamped by that clock - in wall time, before the time source has
-    switched the clock to /clock. Here the clock is switched on (at sim time 0) the moment it is
-    created, so every stamp a walker node makes is sim time; the time source then keeps it so
-    (or turns it off if the node was started with ``use_sim_time: false``).
-    """
-
-    @property
-    def _clock(self):
-        return self.__dict__["_walker_clock"]
-
-    @_clock.setter
-    def _clock(self, clock) -> None:
-        clock._set_ros_time_is_active(True)
-        if getattr(type(self), "USE_SIM_TIME", True) is None:
-            # a node that sets its own sim time (the simulator, the recorder) runs with
-            # use_sim_time false, and the time source would switch its clock back to wall time
-            # while rclpy declares its next parameter (measured: the simulator's
-            # 'start_type_description_service' event stamped in wall time, in the bag)
-            enable = clock._set_ros_time_is_active
-            clock._set_ros_time_is_active = lambda _enabled: enable(True)
-        self.__dict__["_walker_clock"] = clock
 
 
 class WalkerNode(SimTimeNode):
@@ -145,7 +114,7 @@ class WalkerNode(SimTimeNode):
         super().__init__(name, namespace=namespace, parameter_overrides=overrides, **extra)
         self._sim_ns = 0
         if self.USE_SIM_TIME is None:  # a clock on sim time that the node sets itself
-            self.get_clock()._set_ros_time_is_active(True)
+            rclpy_compat.activate_ros_time(self.get_clock())
             self.set_sim_time_ns(0)
             self.add_on_set_parameters_callback(self._fixed_use_sim_time)
         self._steady = Clock(clock_type=ClockType.STEADY_TIME)
@@ -231,7 +200,7 @@ class WalkerNode(SimTimeNode):
         """rclpy's own /clock reader (``use_sim_time``) raises on a stamp it cannot represent (a
         negative second, found by test_node_fuzz.py), which ended the node: such a /clock is
         rejected and counted here instead, like any bad message."""
-        sub = getattr(getattr(self, "_time_source", None), "_clock_sub", None)
+        sub = rclpy_compat.clock_subscription(self)
         if sub is None:
             return
         inner = sub.callback
@@ -583,338 +552,3 @@ class WalkerNode(SimTimeNode):
 
     def on_shutdown(self) -> None:
         """Called once after spinning ends (SIGINT, SIGTERM, or exit_code set)."""
-
-
-def run_node(factory: Callable[[], WalkerNode], prog: str, argv: list[str] | None = None) -> int:
-    """Start ROS, build the node, spin until it sets ``exit_code`` or a signal arrives: one node
-    in its process, as ``ros2 run walker_ros <exe>`` starts it (``run_nodes`` with one)."""
-    return run_nodes([(factory, prog)], prog, argv)
-
-
-def run_nodes(
-    components: list[tuple[Callable[..., WalkerNode], str]],
-    prog: str,
-    argv: list[str] | None = None,
-    cli_args: list[str] | None = None,
-) -> int:
-    """Start ROS, build every component (``(node class, its program name)``), add them all to one
-    executor and spin until every node has set ``exit_code`` or a signal arrives.
-
-    ``cli_args``: the ``--ros-args`` each component is built with (None: the process's command
-    line, as for one node). SIGINT and SIGTERM stop the loop within 0.25 s; a node class with
-    ``DRAIN_S > 0`` (the recorder) first keeps taking queued messages for ``DRAIN_S`` seconds, so
-    nothing already sent is lost. Then each node's ``on_shutdown`` runs, those that drain last.
-    The status: the first node's (the simulator's, in a container that holds it) unless another
-    node failed (not 0 and not DATA_LOST), whose status it then is.
-    """
-    args = sys.argv if argv is None else argv
-    if "-h" in args[1:] or "--help" in args[1:]:
-        return _help(components[0][0], prog)
-    factories = [f for f, _ in components]
-    drain_s = max(float(getattr(f, "DRAIN_S", 0.0)) for f in factories)
-    set_command_line(args)
-    grace_s = max(float(getattr(f, "STOP_GRACE_S", STOP_GRACE_S)) for f in factories)
-    stop = _StopSignals(prog, grace_s=drain_s + grace_s)
-    try:
-        ownership.owner_check_mode()  # a bad WALKER_ROS_OWNER_CHECKS: refused at once
-        # Our own SIGINT/SIGTERM handling: it only asks the loop below to stop, so the context is
-        # never shut down under a spinning executor (seen to hang the EventsExecutor).
-        stop.install()
-        watch_launcher(prog)
-        rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
-        executor = make_executor()
-    except Exception as exc:  # e.g. a --params-file that is missing or not YAML
-        print(
-            f"{prog}: cannot start: {exc}\n{prog}: check the --ros-args (and that every "
-            "--params-file exists and is valid YAML)",
-            file=sys.stderr,
-        )
-        return EXIT_CONFIG
-    nodes: list[tuple[WalkerNode, str]] = []
-    code = EXIT_OK
-    for factory, name in components:
-        try:
-            node = factory() if cli_args is None else factory(cli_args=cli_args)
-        except ConfigError as exc:
-            print(f"{name}: {exc}", file=sys.stderr)
-            code = EXIT_CONFIG
-            break
-        nodes.append((node, name))
-    if code == EXIT_CONFIG:
-        for node, _ in nodes:
-            node.destroy_node()
-        nodes = []
-    for node, _ in nodes:
-        details = node.ready_details()
-        node.get_logger().info("ready" + (f": {details}" if details else ""))
-        executor.add_node(node)
-    if nodes:
-        wait = 0.25  # how soon a signal is noticed
-        crashed = False
-        try:
-            while rclpy.ok() and stop.signum is None and any(n.exit_code is None for n, _ in nodes):
-                executor.spin_once(timeout_sec=wait)
-            if stop.signum is not None:
-                end = time.monotonic() + drain_s
-                while time.monotonic() < end:
-                    executor.spin_once(timeout_sec=0.02)
-        except (KeyboardInterrupt, ExternalShutdownException):
-            pass
-        except Exception as exc:  # a bug in a callback: say so in one line, keep the traceback
-            import traceback
-
-            print(f"{prog}: crashed: {type(exc).__name__}: {exc}", file=sys.stderr, flush=True)
-            traceback.print_exc()
-            crashed = True
-        finally:
-            codes = _shut_down(nodes)
-            code = exit_codes.CRASH if crashed else _combined(codes, nodes)
-            stop.work_done(code)
-            executor.shutdown()
-            for node, _ in nodes:
-                node.destroy_node()
-    if rclpy.ok():
-        rclpy.shutdown()
-    stop.ended()
-    return code
-
-
-def _shut_down(nodes: list[tuple[WalkerNode, str]]) -> list[int]:
-    """Each node's ``on_shutdown`` (those that drain - the recorder - last), its 'published' line
-    and its status."""
-    order = sorted(nodes, key=lambda item: float(getattr(item[0], "DRAIN_S", 0.0)) > 0)
-    for node, _ in order:
-        node.on_shutdown()
-    codes = []
-    for node, name in nodes:
-        sent = {
-            k[len("published ") :]: v
-            for k, v in node.counters.items()
-            if k.startswith("published ")
-        }
-        if sent:  # what this node says it sent, for checking recordings against
-            print(
-                f"{name}: published " + ", ".join(f"{t} {n}" for t, n in sorted(sent.items())),
-                flush=True,
-            )
-        if node.profile is not None:
-            print("\n".join(node.profile.lines(node.get_fully_qualified_name())), flush=True)
-        codes.append(node.exit_code if node.exit_code is not None else EXIT_OK)
-    return codes
-
-
-def _combined(codes: list[int], nodes: list[tuple[WalkerNode, str]]) -> int:
-    """One status for a process of several nodes (see ``run_nodes``)."""
-    failed = [
-        (c, name)
-        for c, (_, name) in zip(codes[1:], nodes[1:], strict=True)
-        if c not in (EXIT_OK, exit_codes.DATA_LOST)
-    ]
-    if len(nodes) > 1:
-        for c, name in failed:
-            print(f"{name}: ended with status {c}", file=sys.stderr, flush=True)
-    if failed and codes[0] in (EXIT_OK, exit_codes.FELL):
-        return failed[0][0]
-    if codes[0] == EXIT_OK and exit_codes.DATA_LOST in codes:
-        return exit_codes.DATA_LOST
-    return codes[0]
-
-
-#: seconds a node may take to end after SIGINT/SIGTERM (beyond its DRAIN_S) before it is ended
-#: by force (a node class may set its own); below the launcher's 10 s before SIGKILL, so that what
-#: hung is printed first
-STOP_GRACE_S = 5.0
-#: seconds the process may take to end once its work is done (on_shutdown ran)
-TEARDOWN_GRACE_S = 2.0
-
-
-class _StopSignals:
-    """SIGINT and SIGTERM for ``run_node``: a handler that only asks the spin loop to stop, and a
-    thread that makes sure the process ends.
-
-    A Python signal handler runs only when the main thread is executing Python; a node whose main
-    thread is stuck in the middleware would never see the signal (measured: a node that had not
-    stopped 10 s after SIGTERM was killed by the launcher, which failed the run). So the signal
-    also wakes a thread of its own (``signal.set_wakeup_fd``: the interpreter's C-level handler
-    writes the signal number to a socket, whichever thread took the signal). If the node's work is
-    not done ``grace_s`` after the signal, or the process has not ended ``TEARDOWN_GRACE_S``
-    after its work was done (``on_shutdown`` ran: the bag is closed, everything sent; only the
-    middleware's teardown or the interpreter's exit hangs), the thread prints every thread's stack
-    and ends the process with ``os._exit``: with ``exit_codes.STOP_HUNG`` in the first case, the
-    node's own status in the second. A second signal ends the process at once the same way."""
-
-    def __init__(self, prog: str, grace_s: float) -> None:
-        self.prog = prog
-        self.grace_s = grace_s
-        self.signum: int | None = None
-        self.code: int | None = None  # set once the node's work is done
-        self._ended = threading.Event()
-        self._done_at: float | None = None
-
-    def install(self) -> None:
-        import socket
-
-        def on_signal(signum, _frame) -> None:
-            self.signum = signum
-
-        signal.signal(signal.SIGINT, on_signal)  # raises ValueError off the main thread
-        signal.signal(signal.SIGTERM, on_signal)
-        rfd, wfd = socket.socketpair()
-        wfd.setblocking(False)
-        signal.set_wakeup_fd(wfd.fileno(), warn_on_full_buffer=False)
-        self._sockets = (rfd, wfd)  # kept open for the life of the process
-        threading.Thread(target=self._watch, args=(rfd,), daemon=True, name="stop").start()
-
-    def work_done(self, code: int) -> None:
-        """The node's work is done (bag closed, everything sent): from now on SIGINT/SIGTERM are
-        ignored - a launcher stopping what is left may signal a node that ends by itself, and
-        the interpreter's finalisation puts back the default action (which ended such a node
-        with status 143); the watch thread still ends a teardown that hangs."""
-        self.code = code
-        self._done_at = time.monotonic()
-        if threading.current_thread() is threading.main_thread():
-            signal.signal(signal.SIGINT, signal.SIG_IGN)
-            signal.signal(signal.SIGTERM, signal.SIG_IGN)
-
-    def ended(self) -> None:
-        self._ended.set()
-
-    def _watch(self, rfd) -> None:
-        first = rfd.recv(1)  # blocks until a signal arrives
-        if self.signum is None and first:
-            self.signum = first[0]
-        deadline = time.monotonic() + self.grace_s
-        rfd.settimeout(0.05)
-        while True:
-            try:
-                if rfd.recv(1):
-                    break  # a second signal
-            except TimeoutError:
-                pass
-            now = time.monotonic()
-            done_at = self._done_at
-            if done_at is None and now > deadline:
-                break
-            if done_at is not None and now > done_at + TEARDOWN_GRACE_S:
-                break
-        self._force()  # unless the process ended first (this thread is a daemon)
-
-    def _force(self) -> None:
-        import faulthandler
-        import os
-
-        work = "its work was done" if self.code is not None else "its work was not done"
-        if self._ended.is_set():
-            work += ", run_node had returned"
-        print(
-            f"{self.prog}: did not end after signal {self.signum} ({work}); ending it now. "
-            "Where each thread was:",
-            file=sys.stderr,
-            flush=True,
-        )
-        faulthandler.dump_traceback(file=sys.stderr, all_threads=True)
-        sys.stdout.flush()
-        os._exit(self.code if self.code is not None else exit_codes.STOP_HUNG)
-
-
-#: environment variable naming the launcher's pid (scripts/walker_stack.sh sets it): a node ends
-#: itself (as on SIGTERM: the recorder drains and closes its bag) when that process is gone
-LAUNCHER_PID_ENV = "WALKER_LAUNCHER_PID"
-
-
-def watch_launcher(prog: str) -> int | None:
-    """If ``WALKER_LAUNCHER_PID`` names a process, end this node with SIGTERM once it has gone.
-
-    A parent-death signal (``PR_SET_PDEATHSIG``) would only see the node's direct parent, which
-    need not be the launcher (``ros2 run`` of a full install keeps its own process between
-    them), so the launcher names itself. Linux ``pidfd_open`` is woken the moment it exits
-    (zombie or not, and immune to its pid being reused); elsewhere the pid is polled every
-    0.5 s. Returns the pid watched, or None."""
-    import os
-
-    text = os.environ.get(LAUNCHER_PID_ENV, "").strip()
-    if not text:
-        return None
-    try:
-        pid = int(text)
-    except ValueError:
-        print(f"{prog}: ignoring {LAUNCHER_PID_ENV}={text!r} (not a pid)", file=sys.stderr)
-        return None
-    if pid <= 1:
-        return None
-
-    def gone() -> None:
-        print(f"{prog}: the launcher (pid {pid}) is gone; stopping", file=sys.stderr, flush=True)
-        os.kill(os.getpid(), signal.SIGTERM)
-
-    def watch() -> None:
-        try:
-            fd = os.pidfd_open(pid)
-        except ProcessLookupError:
-            gone()
-            return
-        except (AttributeError, OSError):
-            fd = None
-        if fd is not None:
-            import select
-
-            poller = select.poll()
-            poller.register(fd, select.POLLIN)
-            while not poller.poll(None):
-                pass
-            gone()
-            return
-        while _alive(pid):
-            time.sleep(0.5)
-        gone()
-
-    threading.Thread(target=watch, daemon=True, name="launcher-watch").start()
-    return pid
-
-
-def _alive(pid: int) -> bool:
-    """Whether process ``pid`` exists and has not exited (a zombie has)."""
-    import os
-
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:
-        return True
-    try:
-        with open(f"/proc/{pid}/stat") as f:
-            return f.read().rsplit(")", 1)[1].split()[0] != "Z"
-    except OSError:
-        return True
-
-
-def make_executor():
-    """rclpy's EventsExecutor (the default: the owner checks are graph-based and need no message
-    info), or the SingleThreadedExecutor with ``WALKER_ROS_EXECUTOR=single`` and always with
-    ``WALKER_ROS_OWNER_CHECKS=message`` (per-message publisher checks need its message info)."""
-    import os
-
-    chosen = os.environ.get("WALKER_ROS_EXECUTOR", "events")
-    if chosen not in ("events", "single"):
-        raise ValueError(f"WALKER_ROS_EXECUTOR={chosen!r} is not one of events, single")
-    if chosen == "single" or ownership.owner_check_mode() == "message":
-        return SingleThreadedExecutor()
-    from rclpy.experimental import EventsExecutor
-
-    return EventsExecutor()
-
-
-def _help(factory, prog: str) -> int:
-    cls = factory if isinstance(factory, type) else None
-    doc = (cls.__doc__ or "").strip() if cls else ""
-    print(f"usage: {prog} [--ros-args --params-file FILE -p NAME:=VALUE ...]\n")
-    if doc:
-        print(doc + "\n")
-    if cls is not None:
-        print("parameters:")
-        for s in cls.PARAMS:
-            print(
-                f"  {s.name} (default {s.default_text()}; allowed {s.allowed()}): {s.description}"
-            )
-    return EXIT_OK

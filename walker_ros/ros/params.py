@@ -231,7 +231,9 @@ def declare_all(
     defaults = defaults or {}
     from rclpy.parameter import Parameter
 
-    overrides = dict(getattr(node, "_parameter_overrides", {}))
+    from walker_ros.ros.rclpy_compat import parameter_overrides, set_parameter_override
+
+    overrides = parameter_overrides(node)
     known = {s.name for s in specs} | {"use_sim_time", "start_type_description_service"}
     unknown = sorted(n for n in overrides if n not in known and not n.startswith("qos_overrides."))
     args = getattr(node, "node_args", None)
@@ -257,8 +259,7 @@ def declare_all(
         value = s.check(raw)
         # Declare with the checked value (ints given for doubles are converted here).
         if given is not None:
-            overrides_dict = node._parameter_overrides
-            overrides_dict[s.name] = Parameter(s.name, Parameter.Type(s.ros_type), value)
+            set_parameter_override(node, Parameter(s.name, Parameter.Type(s.ros_type), value))
         node.declare_parameter(s.name, value, s.descriptor())
         values[s.name] = value
     return values
@@ -268,7 +269,9 @@ def given_value(node, name: str) -> Any | None:
     """The value the command line or a parameters file gives ``name`` (None: not given)."""
     from rclpy.parameter import Parameter
 
-    given = dict(getattr(node, "_parameter_overrides", {})).get(name)
+    from walker_ros.ros.rclpy_compat import parameter_overrides
+
+    given = parameter_overrides(node).get(name)
     if given is None or given.type_ == Parameter.Type.NOT_SET:
         return None
     return given.value

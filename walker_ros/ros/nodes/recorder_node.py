@@ -34,9 +34,10 @@ from walker_ros.bag.metadata import qos_dict
 from walker_ros.bag.writer import BagWriteError, BagWriter
 from walker_ros.core.sim.scenario import ScenarioError, parse_scenario_bytes, read_scenario_bytes
 from walker_ros.ros import node_params, ownership, qos
-from walker_ros.ros.node_base import WalkerNode, run_node
+from walker_ros.ros.node_base import WalkerNode
 from walker_ros.ros.params import ConfigError
 from walker_ros.ros.paths import scenario_path
+from walker_ros.ros.process import run_node
 
 _REL = {ReliabilityPolicy.RELIABLE: "reliable", ReliabilityPolicy.BEST_EFFORT: "best_effort"}
 _DUR = {

@@ -55,12 +55,13 @@ from walker_ros.core.sim.sensors import SensorModel
 from walker_ros.ros import convert, node_params, qos
 from walker_ros.ros.convert import TimeScale, joint_state_bytes, step_command_problem
 from walker_ros.ros.markers import MarkerBytes
-from walker_ros.ros.node_base import WalkerNode, run_node
+from walker_ros.ros.node_base import WalkerNode
 from walker_ros.ros.ownership import OWNERS
 from walker_ros.ros.params import (
     check_step_limits,
 )
 from walker_ros.ros.paths import scenario_param
+from walker_ros.ros.process import run_node
 
 LEVELS = {
     "info": DiagnosticStatus.OK,

@@ -19,8 +19,9 @@ from rclpy.qos import HistoryPolicy, QoSProfile
 
 from walker_ros.bag.schema import message_definition
 from walker_ros.ros import qos
-from walker_ros.ros.node_base import WalkerNode, run_node
+from walker_ros.ros.node_base import WalkerNode
 from walker_ros.ros.params import ConfigError, ParamSpec
+from walker_ros.ros.process import run_node
 
 PARAMS = (
     ParamSpec(

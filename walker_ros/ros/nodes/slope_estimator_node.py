@@ -25,7 +25,8 @@ from walker_ros.core.control.slope_estimator import (
 )
 from walker_ros.core.control.step_join import StepWindow
 from walker_ros.ros import node_params, qos
-from walker_ros.ros.node_base import WalkerNode, run_node
+from walker_ros.ros.node_base import WalkerNode
+from walker_ros.ros.process import run_node
 
 
 class SlopeEstimatorNode(WalkerNode):

@@ -29,8 +29,9 @@ from walker_ros.ros.convert import (
     walker_state_from_joint_state,
     walker_state_from_joint_state_cdr,
 )
-from walker_ros.ros.node_base import WalkerNode, run_node
+from walker_ros.ros.node_base import WalkerNode
 from walker_ros.ros.params import check_step_limits
+from walker_ros.ros.process import run_node
 
 
 class SwingControllerNode(WalkerNode):

@@ -24,7 +24,8 @@ from walker_msgs.msg import Contact, GaitReference, MidStance, PushOff, SlopeEst
 from walker_ros.core.control.dclf import DclfParams, contact_push_off, dclf_step_command
 from walker_ros.core.control.step_join import StepJoin
 from walker_ros.ros import node_params, qos
-from walker_ros.ros.node_base import WalkerNode, run_node
+from walker_ros.ros.node_base import WalkerNode
+from walker_ros.ros.process import run_node
 from walker_ros.ros.params import check_step_limits
 
 REGIMES = ("step_length", "push_off")  # what dclf_step_command takes from a reference
