@@ -1,5 +1,5 @@
 """The publish/subscribe base of the nodes (walker_ros/ros/node_base.py): parameter events
-stamped in sim time, and a message for several step joins (put_steps).
+stamped in sim time, and the validate-reject-join of the event callbacks (take_step, put_steps).
 """
 
 from __future__ import annotations
@@ -76,3 +76,48 @@ def test_a_message_for_several_joins_is_taken_by_each_that_can_place_it_and_reje
     assert WalkerNode.put_steps(node, [mids, contacts], "estimate", 2**31, "x", "/t") == [[], []]
     assert node.rejected == Counter({"/t": 1}) and str(2**31) in node.why[0]
 
+
+def test_take_step_rejects_what_its_check_refuses_and_joins_the_rest():
+    """WalkerNode.take_step, the one validate-reject-join of the DCLF and supervisor callbacks: a
+    message its check refuses is rejected and counted once with the check's reason, and goes into
+    no join; a good one is joined at its step, in one join or in each of several."""
+    from collections import Counter
+    from types import SimpleNamespace
+
+    from walker_ros.core.control.step_join import StepJoin
+    from walker_ros.ros.event_checks import forward_mid_stance_problem, slope_estimate_problem
+    from walker_ros.ros.node_base import WalkerNode
+
+    class Node:  # the part of a WalkerNode that take_step uses
+        take_step = WalkerNode.take_step
+        put_step = WalkerNode.put_step
+        put_steps = WalkerNode.put_steps
+
+        def __init__(self):
+            self.rejected = Counter()
+            self.why = []
+
+        def reject(self, topic, why):
+            self.rejected[topic] += 1
+            self.why.append(why)
+
+    node = Node()
+    mids = StepJoin("mid", {"estimate": -1})
+    contacts = StepJoin("contact", {"estimate": 0})
+    backward = SimpleNamespace(step=3, theta_dot=0.2)
+    assert node.take_step(mids, "mid", backward, "/mid", forward_mid_stance_problem) == []
+    assert node.rejected == Counter({"/mid": 1}) and "not a forward velocity" in node.why[0]
+    assert mids.problem("estimate", 2) is None  # nothing was put: the join has no step 3
+    nan = SimpleNamespace(step=2, slope=float("nan"))
+    got = node.take_step([mids, contacts], "estimate", nan, "/est", slope_estimate_problem)
+    assert got == [[], []] and node.rejected["/est"] == 1 and node.why[1] == "slope nan"
+    forward = SimpleNamespace(step=3, theta_dot=-0.2)
+    assert node.take_step(mids, "mid", forward, "/mid", forward_mid_stance_problem) == []
+    contacts.put("contact", 2, "c2")
+    est = SimpleNamespace(step=2, slope=0.01)
+    got = node.take_step([mids, contacts], "estimate", est, "/est", slope_estimate_problem)
+    assert got == [
+        [(3, {"mid": forward, "estimate": est})],
+        [(2, {"contact": "c2", "estimate": est})],
+    ]
+    assert sum(node.rejected.values()) == 2  # no more rejections

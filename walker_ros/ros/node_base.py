@@ -439,6 +439,26 @@ class WalkerNode(SimTimeNode):
             )
         self.reject(topic, f"its handler failed: {type(exc).__name__}: {exc}")
 
+    def take_step(
+        self,
+        joins: StepJoin | list[StepJoin],
+        name: str,
+        msg: Any,
+        topic: str,
+        problem: Callable[[Any], str | None] | None = None,
+    ) -> list:
+        """The validate-reject-join of an event callback: ``msg`` is rejected and counted when
+        ``problem(msg)`` says what is wrong with it (``walker_ros.ros.event_checks``), else put
+        at its ``step`` into ``joins`` - one join (``put_step``) or each of a list that can place
+        it (``put_steps``). Returns the steps that completes: a list, or one list a join."""
+        why = problem(msg) if problem is not None else None
+        if why is not None:
+            self.reject(topic, why)
+            return [[] for _ in joins] if isinstance(joins, list) else []
+        if isinstance(joins, list):
+            return self.put_steps(joins, name, msg.step, msg, topic)
+        return self.put_step(joins, name, msg.step, msg, topic)
+
     def put_step(self, join: StepJoin, name: str, step: int, msg: Any, topic: str) -> list:
         """``join.put``, with a step outside the plausible window rejected and counted."""
         try:

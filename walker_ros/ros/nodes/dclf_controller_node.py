@@ -24,9 +24,14 @@ from walker_msgs.msg import Contact, GaitReference, MidStance, PushOff, SlopeEst
 from walker_ros.core.control.dclf import DclfParams, contact_push_off, dclf_step_command
 from walker_ros.core.control.step_join import StepJoin
 from walker_ros.ros import node_params, qos
+from walker_ros.ros.event_checks import (
+    contact_problem,
+    forward_mid_stance_problem,
+    slope_estimate_problem,
+)
 from walker_ros.ros.node_base import WalkerNode
-from walker_ros.ros.process import run_node
 from walker_ros.ros.params import check_step_limits
+from walker_ros.ros.process import run_node
 
 REGIMES = ("step_length", "push_off")  # what dclf_step_command takes from a reference
 
@@ -68,36 +73,32 @@ class DclfControllerNode(WalkerNode):
         return SetParametersResult(successful=True)
 
     def on_mid(self, msg: MidStance) -> None:
-        if not (math.isfinite(msg.theta_dot) and msg.theta_dot < 0.0):
-            self.reject(qos.MID_STANCE, f"theta_dot {msg.theta_dot} is not a forward velocity")
-            return
-        self.process(self.put_step(self.join, "mid", msg.step, msg, qos.MID_STANCE))
+        ready = self.take_step(self.join, "mid", msg, qos.MID_STANCE, forward_mid_stance_problem)
+        self.process(ready)
+
+    def reference_problem(self, msg: GaitReference) -> str | None:
+        if not (math.isfinite(msg.theta_dot_ref) and math.isfinite(msg.phi_ref)):
+            return f"reference {msg.theta_dot_ref}, {msg.phi_ref}"
+        if self.p["regime_from_reference"] and msg.regime not in REGIMES:
+            return f"regime {msg.regime[:40]!r} is not one of {REGIMES}"
+        return None
 
     def on_reference(self, msg: GaitReference) -> None:
-        if not (math.isfinite(msg.theta_dot_ref) and math.isfinite(msg.phi_ref)):
-            self.reject(qos.GAIT_REFERENCE, f"reference {msg.theta_dot_ref}, {msg.phi_ref}")
-            return
-        if self.p["regime_from_reference"] and msg.regime not in REGIMES:
-            self.reject(qos.GAIT_REFERENCE, f"regime {msg.regime[:40]!r} is not one of {REGIMES}")
-            return
-        self.process(self.put_step(self.join, "reference", msg.step, msg, qos.GAIT_REFERENCE))
+        ready = self.take_step(
+            self.join, "reference", msg, qos.GAIT_REFERENCE, self.reference_problem
+        )
+        self.process(ready)
 
     def on_estimate(self, msg: SlopeEstimate) -> None:
-        if not math.isfinite(msg.slope):
-            self.reject(qos.SLOPE_ESTIMATE, f"slope {msg.slope}")
-            return
-        mids, contacts = self.put_steps(
-            [self.join, self.contacts], "estimate", msg.step, msg, qos.SLOPE_ESTIMATE
+        mids, contacts = self.take_step(
+            [self.join, self.contacts], "estimate", msg, qos.SLOPE_ESTIMATE, slope_estimate_problem
         )
         self.process(mids)
         self.answer_contacts(contacts)
 
     def on_contact(self, msg: Contact) -> None:
-        vals = (msg.theta_dot_before, msg.phi_before, msg.stance_angle_to_gravity)
-        if not all(math.isfinite(v) for v in vals) or not -math.pi < msg.phi_before < 0.0:
-            self.reject(qos.CONTACT, f"unusable contact measurements {vals}")
-            return
-        self.answer_contacts(self.put_step(self.contacts, "contact", msg.step, msg, qos.CONTACT))
+        ready = self.take_step(self.contacts, "contact", msg, qos.CONTACT, contact_problem)
+        self.answer_contacts(ready)
 
     def answer_contacts(self, ready) -> None:
         for k, inputs in ready:

@@ -19,6 +19,7 @@ from walker_ros.core.control.gait_supervisor import (
 )
 from walker_ros.core.control.step_join import StepJoin
 from walker_ros.ros import node_params, qos
+from walker_ros.ros.event_checks import mid_stance_problem, slope_estimate_problem
 from walker_ros.ros.node_base import WalkerNode
 from walker_ros.ros.process import run_node
 
@@ -52,19 +53,15 @@ class GaitSupervisorNode(WalkerNode):
         self.subscribe(FootStrike, qos.FOOT_STRIKE, self.on_strike, qos.EVENTS)
 
     def on_mid(self, msg: MidStance) -> None:
-        if not math.isfinite(msg.theta_dot):
-            self.reject(qos.MID_STANCE, f"theta_dot {msg.theta_dot}")
-            return
-        self.process(self.put_step(self.join, "mid", msg.step, msg, qos.MID_STANCE))
+        self.process(self.take_step(self.join, "mid", msg, qos.MID_STANCE, mid_stance_problem))
 
     def on_estimate(self, msg: SlopeEstimate) -> None:
-        if not math.isfinite(msg.slope):
-            self.reject(qos.SLOPE_ESTIMATE, f"slope {msg.slope}")
-            return
-        self.process(self.put_step(self.join, "estimate", msg.step, msg, qos.SLOPE_ESTIMATE))
+        self.process(
+            self.take_step(self.join, "estimate", msg, qos.SLOPE_ESTIMATE, slope_estimate_problem)
+        )
 
     def on_strike(self, msg: FootStrike) -> None:
-        self.process(self.put_step(self.join, "strike", msg.step, msg, qos.FOOT_STRIKE))
+        self.process(self.take_step(self.join, "strike", msg, qos.FOOT_STRIKE))
 
     def process(self, ready) -> None:
         for k, inputs in ready:
