@@ -114,8 +114,32 @@ VALLEY_PLAN_SLOPE = 1.5 * VALLEY_PASS_SLOPE
 MIN_SLOPE = 1e-3
 
 
+class _PhaseConstraint:
+    """phi_des(theta) = 2 theta + m(theta) on the stance angle as phase: what a plan with a
+    shape ``m`` (m, m', m'') and the ``slope_rad`` it was made for gives the swing controller."""
+
+    slope_rad: float  # the slope the plan was made for: theta'' = sin(theta - slope)
+
+    def m(self, theta: float) -> tuple[float, float, float]:
+        raise NotImplementedError
+
+    def phi_des(self, theta: float) -> float:
+        return 2.0 * theta + self.m(theta)[0]
+
+    def reference(self, t: float, theta: float, theta_dot: float) -> tuple[float, float, float]:
+        """(phi_des, phi_des', phi_des'') at stance state (theta, theta'); ``t`` is not used (the
+        phase is theta)."""
+        m, dm, ddm = self.m(theta)
+        theta_ddot = math.sin(theta - self.slope_rad)
+        return (
+            2.0 * theta + m,
+            (2.0 + dm) * theta_dot,
+            ddm * theta_dot * theta_dot + (2.0 + dm) * theta_ddot,
+        )
+
+
 @dataclass(frozen=True)
-class ClearancePlan:
+class ClearancePlan(_PhaseConstraint):
     """phi_des(theta) = 2 theta + m(theta) (module docstring); ``reference`` as ``SwingPlan``'s."""
 
     step: int
@@ -144,20 +168,6 @@ class ClearancePlan:
         ddm = (2.0 * sg + 2.0 * ds * dr + s * (ddr + dr * dr)) * e
         m = s * e + self.offset * (a - theta) / a + self.base
         return m, (ds + s * dr) * e - self.offset / a, ddm
-
-    def phi_des(self, theta: float) -> float:
-        return 2.0 * theta + self.m(theta)[0]
-
-    def reference(self, t: float, theta: float, theta_dot: float) -> tuple[float, float, float]:
-        """(phi_des, phi_des', phi_des'') at stance state (theta, theta'); ``t`` is not used (the
-        phase is theta)."""
-        m, dm, ddm = self.m(theta)
-        theta_ddot = math.sin(theta - self.slope_rad)
-        return (
-            2.0 * theta + m,
-            (2.0 + dm) * theta_dot,
-            ddm * theta_dot * theta_dot + (2.0 + dm) * theta_ddot,
-        )
 
 
 def mid_stance_speed(theta: float, theta_dot: float, slope_rad: float) -> float:
@@ -251,7 +261,7 @@ def start_swing_state(theta_dot_0: float, pass_rate: float = DEFAULT_PASS_RATE) 
 
 # -- the pass at a valley -----------------------------------------------------------------------
 @dataclass(frozen=True)
-class PassPlan:
+class PassPlan(_PhaseConstraint):
     """The constraint at a valley corner of depth ``delta`` (module docstring, "Valleys"): the
     legs pass at theta_p = -delta / 2 on the straight line m = c (theta - theta_p) + delta, which
     covers the band |m - delta| < delta where the foot cannot be above the ground, and ``upper``
@@ -277,19 +287,6 @@ class PassPlan:
         if self.lower is not None and theta <= self.theta_pass - w:
             return self.lower.m(theta)
         return self.c * (theta - self.theta_pass) + self.delta, self.c, 0.0
-
-    def phi_des(self, theta: float) -> float:
-        return 2.0 * theta + self.m(theta)[0]
-
-    def reference(self, t: float, theta: float, theta_dot: float) -> tuple[float, float, float]:
-        """As ``ClearancePlan.reference``."""
-        m, dm, ddm = self.m(theta)
-        theta_ddot = math.sin(theta - self.slope_rad)
-        return (
-            2.0 * theta + m,
-            (2.0 + dm) * theta_dot,
-            ddm * theta_dot * theta_dot + (2.0 + dm) * theta_ddot,
-        )
 
 
 def plan_approach_at_corner(
