@@ -10,12 +10,13 @@ ENV := source scripts/env.sh &&
 MSG_SOURCES := $(shell find msg_defs -type f 2>/dev/null) cmake/fix_wheel_include_dirs.cmake
 PKG_SOURCES := setup.py setup.cfg package.xml resource/walker_ros $(wildcard config/*.yaml config/*.xml config/scenarios/*.yaml config/*.rviz config/foxglove/*.json launch/*.py)
 
-.PHONY: setup demo paper load test lint typecheck layers unit bench docs clean help colcon-test
+.PHONY: setup demo paper load test test-inproc test-processes lint typecheck layers unit bench docs clean help colcon-test
 
 help:
 	@echo "make setup  - create .venv, install pinned ROS 2 Kilted wheels and tools, build walker_msgs and walker_ros"
 	@echo "make demo   - the main job (set-up included)"
 	@echo "make test   - lint, type check and all tests (set-up included)"
+	@echo "make test-inproc / test-processes - the in-process tier / the process tier alone"
 	@echo "make paper  - regenerate the paper's section-4 figures into out/paper/ with paper.md"
 	@echo "make load   - the 10-minute 1 kHz recording test (make test runs a 1-minute one)"
 	@echo "make bench  - benchmarks"
@@ -66,6 +67,12 @@ unit: setup
 	$(ENV) python -m pytest -q test
 
 test: lint typecheck layers unit
+
+test-inproc: setup  # the in-process tier: no node or launcher started as a process
+	$(ENV) python -m pytest -q -m "not processes" test
+
+test-processes: setup  # the process tier: signals, kill -9, restarts, domains, executables
+	$(ENV) python -m pytest -q -m processes test
 
 colcon-test: setup  # the pytest suite through colcon, as on a full ROS 2 install
 	$(ENV) colcon --log-base build/log test --packages-select walker_ros \

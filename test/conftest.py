@@ -135,6 +135,24 @@ def launch(tmp_path, request) -> Iterator:
             print(p.output()[-4000:])
 
 
+#: the process tier (``-m processes``): tests that start ROS nodes or the launcher as processes -
+#: signals, kill -9, restarts, domains, the executables themselves. Everything else is the
+#: in-process tier (``make test-inproc``: the core, bags, analysis, the tools, and the stack
+#: composed in the test's process, test/inproc_stack.py). A test that takes the ``launch``
+#: fixture is in the process tier wherever it is.
+PROCESS_TIER_MODULES = {
+    "test_stack.py", "test_stack_faults.py", "test_stack_inputs.py", "test_stack_isolation.py",
+    "test_node_fuzz.py", "test_executables.py", "test_dds_loopback.py", "test_process.py",
+    "test_view_node.py", "test_walker_msgs.py", "test_walker_stack_launch.py",
+}  # fmt: skip
+
+
+def pytest_collection_modifyitems(config, items):
+    for item in items:
+        if "launch" in getattr(item, "fixturenames", ()) or item.path.name in PROCESS_TIER_MODULES:
+            item.add_marker(pytest.mark.processes)
+
+
 @pytest.hookimpl(wrapper=True, tryfirst=True)
 def pytest_runtest_makereport(item, call):
     rep = yield
