@@ -97,12 +97,14 @@ def tick_profile(logs: Path, ticks: int, wall: float) -> list[tuple[str, str]]:
             d[kind] = d.get(kind, 0.0) + secs
     us = 1e6 / ticks
     rows = []
-    total = 0.0
+    serial = 0.0  # the lockstep loop's own nodes: one waits for the other, their times add up
     for node, d in sorted(per.items(), key=lambda kv: -kv[1]["take"]):
-        total += d["take"]
+        parallel = node in PARALLEL_NODES
+        if not parallel:
+            serial += d["take"]
         rows.append(
             (
-                node,
+                node + (" (beside the loop)" if parallel else ""),
                 f"{d['take'] * us:6.1f} us take: {d['check'] * us:5.1f} check, "
                 f"{d['publish'] * us:6.1f} publish, "
                 f"{(d['take'] - d['check'] - d['publish']) * us:6.1f} handler",
@@ -110,11 +112,17 @@ def tick_profile(logs: Path, ticks: int, wall: float) -> list[tuple[str, str]]:
         )
     rows.append(
         (
-            "the rest",
-            f"{(wall - total) * us:6.1f} us of {wall * us:.0f} (executor, take, DDS, waits)",
+            "the rest of the loop",
+            f"{(wall - serial) * us:6.1f} us of {wall * us:.0f} (executors' wake-ups, DDS "
+            "delivery between the processes)",
         )
     )
     return rows
+
+
+#: nodes that take the loop's messages without the loop waiting for them (the recorder, in its
+#: own process on the other core): their time is not part of a tick's wall time
+PARALLEL_NODES = ("recorder",)
 
 
 def _spinners(n: int) -> list[subprocess.Popen]:
