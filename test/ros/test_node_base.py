@@ -42,6 +42,45 @@ def test_every_parameter_event_of_a_node_is_stamped_in_sim_time(monkeypatch, use
         rclpy.shutdown()
 
 
+def test_a_node_on_its_own_sim_time_stamps_with_the_latest_time_it_was_given(monkeypatch):
+    """set_sim_time_ns is lazy (the clock's override is made when the clock is read): whatever
+    reads the clock afterwards - get_clock(), rclpy's parameter events - reads the latest."""
+    import rclpy
+    import rclpy.publisher
+    from rcl_interfaces.msg import ParameterEvent
+    from rclpy.parameter import Parameter
+
+    from walker_ros.ros.node_base import WalkerNode
+
+    stamps: list[tuple[str, int]] = []
+    publish = rclpy.publisher.Publisher.publish
+
+    def spy(self, msg):
+        if isinstance(msg, ParameterEvent):
+            for p in [*msg.new_parameters, *msg.changed_parameters]:
+                stamps.append((p.name, msg.stamp.sec * 10**9 + msg.stamp.nanosec))
+        return publish(self, msg)
+
+    monkeypatch.setattr(rclpy.publisher.Publisher, "publish", spy)
+
+    class Probe(WalkerNode):
+        USE_SIM_TIME = None
+
+    rclpy.init(args=["probe"])
+    node = Probe("lazy_clock_probe")
+    try:
+        node.declare_parameter("probe_value", 1)
+        for ns in (1_500_000_000, 7_250_000_001):
+            node.set_sim_time_ns(ns - 1)
+            node.set_sim_time_ns(ns)  # the last one counts
+            node.set_parameters([Parameter("probe_value", value=ns)])
+            assert stamps[-1] == ("probe_value", ns), stamps
+            assert node.get_clock().now().nanoseconds == ns
+    finally:
+        node.destroy_node()
+        rclpy.shutdown()
+
+
 def test_a_message_for_several_joins_is_taken_by_each_that_can_place_it_and_rejected_once():
     """WalkerNode.put_steps (the DCLF node's slope estimate serves its mid-stance and its contact
     joins): a step that one join can place is taken there and not counted as rejected; a step

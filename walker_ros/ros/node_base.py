@@ -113,10 +113,15 @@ class WalkerNode(SimTimeNode):
             extra = {"cli_args": list(cli_args), "use_global_arguments": False}
         super().__init__(name, namespace=namespace, parameter_overrides=overrides, **extra)
         self._sim_ns = 0
+        self._clock_ns = -1  # the sim time the clock's override was last set to
         if self.USE_SIM_TIME is None:  # a clock on sim time that the node sets itself
-            rclpy_compat.activate_ros_time(self.get_clock())
+            rclpy_compat.activate_ros_time(self._clock)
             self.set_sim_time_ns(0)
+            self._sync_clock()
             self.add_on_set_parameters_callback(self._fixed_use_sim_time)
+            # rclpy stamps a parameter event with its clock as it publishes it: bring the clock
+            # to the sim time first
+            self.add_pre_set_parameters_callback(self._sync_before_parameters)
         self._steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.exit_code: int | None = None
         names = {s.name for s in self.PARAMS}
@@ -219,9 +224,28 @@ class WalkerNode(SimTimeNode):
 
     def set_sim_time_ns(self, ns: int) -> None:
         """``USE_SIM_TIME = None``: the node's clock (every stamp it makes: diagnostics,
-        parameter events) reads this sim time until the next call."""
+        parameter events, the run's end) reads this sim time until the next call.
+
+        Lazily: a node sets it for every message it takes (thousands a second), and reads its
+        clock a few times a second; the override (an rclpy ``Time`` and a call into rcl, about
+        a fifth of a tick's handler in the profile) is made when the clock is read -
+        ``get_clock()`` and the pre-set-parameters callback bring it up to date first."""
         self._sim_ns = ns
-        self.get_clock().set_ros_time_override(RclTime(nanoseconds=ns))
+
+    def _sync_clock(self) -> None:
+        ns = self._sim_ns
+        if ns != self._clock_ns and self.USE_SIM_TIME is None:
+            self._clock.set_ros_time_override(RclTime(nanoseconds=ns))
+            self._clock_ns = ns
+
+    def get_clock(self):
+        """The node's clock, at the latest sim time (``set_sim_time_ns``)."""
+        self._sync_clock()
+        return self._clock
+
+    def _sync_before_parameters(self, params):
+        self._sync_clock()
+        return params
 
     def _fixed_use_sim_time(self, params) -> SetParametersResult:
         for prm in params:
