@@ -868,7 +868,7 @@ def beyond_cost_of_transport(ctx: Ctx) -> None:
     meas_s = [-0.03, -0.015, 0.0, 0.004, 0.009, 0.013] if not ctx.quick else [-0.03, 0.0, 0.009]
     mp, mt = [], []
     for g in meas_s:
-        scn = parse_scenario({"name": f"cot_{g}", "steps": 12, "slope": g, "lambda": 0.5,
+        scn = parse_scenario({"name": f"cot_{g}", "steps": 12, "slope": g, "lambda": LAMBDAS[1],
                               "reference": "eq21" if g > 0 else "exact"})  # fmt: skip
         res = ctx.run(f"cot_{g}", scn)[0]
         done = [r for r in res.rows[4:] if not math.isnan(r.step_length)]

@@ -38,7 +38,7 @@ def test_a_changed_parameter_makes_the_page_differ(monkeypatch):
     page = (ROOT / "docs/nodes.md").read_text()
     new = docs.render(page, docs.sections(ROOT)["docs/nodes.md"], "docs/nodes.md")
     assert new != page
-    assert "| `flat_slope_threshold_rad` | double | `0.25` |" in new
+    assert "| `flat_slope_threshold_rad` | double |  | `0.25` |" in new
 
 
 def test_every_console_script_is_in_the_cli_reference():

@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from walker_ros.analysis import style
+from walker_ros.core.control.dclf import LAMBDA
 from walker_ros.core.gait.poincare import (
     NoGait,
     branch_data,
@@ -205,7 +206,7 @@ def exact_reference_costs(
     slopes: tuple[float, ...] = (0.016, 0.02, 0.025, 0.03, 0.04),
     impulse: float = 0.02,
     steps: int = 40,
-    lambda_: float = 0.5,
+    lambda_: float = LAMBDA.default,
 ) -> list[dict]:
     """The DCLF walker beyond the flip with three candidate references, from a push: the unstable
     long-period orbit (what ``exact`` uses), the short-period orbit (what an uncontinued Newton

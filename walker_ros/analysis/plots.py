@@ -22,7 +22,7 @@ from walker_ros.analysis.geometry import (
     tick_poses,
 )
 from walker_ros.analysis.run_data import RunData
-from walker_ros.core.control.dclf import envelope_exact, envelope_paper
+from walker_ros.core.control.dclf import LAMBDA, envelope_exact, envelope_paper
 from walker_ros.core.dynamics.kinematics import swing_foot_height
 
 #: V_k below this is round-off (|error| < 1e-8, the strike placement's precision): not drawn
@@ -111,7 +111,7 @@ def velocity_figure(run: RunData, out: Path) -> Path:
     k0 = first_disturbance(run)
     v0 = next((r.v_k for r in run.rows if r.step == k0), math.nan)
     lam = run.lambda_
-    if v0 > V_FLOOR and 0 < lam < 1 and keep.any():
+    if v0 > V_FLOOR and LAMBDA.problem(lam) is None and keep.any():
         last = int(k[keep][-1])
         kk = np.arange(k0, max(last, k0 + 1) + 1)
         # each step at the lambda its command was computed with (it may change while running)

@@ -25,6 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
+from walker_ros.core.control.dclf import LAMBDA
 from walker_ros.core.dynamics.kinematics import is_trip
 from walker_ros.core.sim.closed_loop import LoopConfig, RunResult, run_scenario
 from walker_ros.core.sim.random_terrain import TerrainSpec, random_terrain
@@ -146,7 +147,7 @@ class TerrainChunk:
     seed: int
     steps: int
     noise_std_rad: float
-    lambda_: float = 0.5
+    lambda_: float = LAMBDA.default
 
 
 TERRAIN_COLUMNS = [

@@ -22,7 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from walker_ros.core.control.dclf import DclfParams
+from walker_ros.core.control.dclf import LAMBDA, DclfParams
 from walker_ros.core.dynamics import guards
 from walker_ros.core.dynamics.energy import push_off_work
 from walker_ros.core.dynamics.guards import watch
@@ -253,7 +253,7 @@ class FirstPassage:
 
 def random_push_first_passage(
     walker: str, slope: float, sigma: float, walkers: int, max_steps: int, seed: int,
-    lambda_: float = 0.5,
+    lambda_: float = LAMBDA.default,
 ) -> FirstPassage:  # fmt: skip
     """Steps until the walker falls when every mid-stance gets an independent hip impulse
     J_k ~ N(0, sigma^2): the DCLF walker on the batch map (reference: the passive gait), the

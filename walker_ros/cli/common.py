@@ -127,6 +127,15 @@ def float_in(
     return parse
 
 
+def lambda_in_range() -> Callable[[str], float]:
+    """An argparse ``type`` for the DCLF rate: the range of its one declaration
+    (``DclfParams.lambda_``)."""
+    from walker_ros.core.control.dclf import LAMBDA
+
+    lo, hi = LAMBDA.range or (0.0, 1.0)
+    return float_in(lo, hi)
+
+
 def grid_in(
     lo: float,
     hi: float,

@@ -90,17 +90,21 @@ def _value(v: object) -> str:
 
 
 def _param_table(specs) -> list[str]:
+    """One row a parameter; ``declared in``: the core field whose declaration gives its default,
+    range, unit and description (``core.declared``), or the node table for a node's own."""
     rows = [
-        "| parameter | type | default | allowed | changeable | description |",
-        "| --- | --- | --- | --- | --- | --- |",
+        "| parameter | type | unit | default | allowed | changeable | declared in | description |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
     for s in specs:
         default = _value(s.default)
         if s.from_scenario is not None:
             default = f"from the scenario (else {default})"
+        home = f"`{s.core.owner}.{s.core.field}`" if s.core is not None else "node"
         rows.append(
-            f"| `{s.name}` | {_type_name(s)} | `{_cell(default)}` | {_cell(s.allowed())} | "
-            f"{'while running' if s.dynamic else 'at start'} | {_cell(s.description)} |"
+            f"| `{s.name}` | {_type_name(s)} | {_cell(s.unit)} | `{_cell(default)}` | "
+            f"{_cell(s.allowed())} | {'while running' if s.dynamic else 'at start'} | {home} | "
+            f"{_cell(s.description)} |"
         )
     return rows
 

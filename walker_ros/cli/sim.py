@@ -15,6 +15,7 @@ from walker_ros.cli.common import (
     crash,
     float_in,
     int_in,
+    lambda_in_range,
     out_dir_problem,
     write_error,
 )
@@ -31,7 +32,7 @@ def build_parser() -> ArgumentParser:
     p.add_argument(
         "--lambda",
         dest="lambda_",
-        type=float_in(0.0, 1.0, lo_open=True, hi_open=True),
+        type=lambda_in_range(),
         help="override the DCLF rate lambda",
     )
     p.add_argument("--steps", type=int_in(1, MAX_STEPS), help="override the number of steps")

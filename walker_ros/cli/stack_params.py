@@ -27,7 +27,7 @@ from pathlib import Path
 
 import yaml
 
-from walker_ros.cli.common import ArgumentParser, float_in, int_in, write_error
+from walker_ros.cli.common import ArgumentParser, int_in, lambda_in_range, write_error
 from walker_ros.core.sim.scenario import MAX_STEPS, ScenarioError, load_scenario
 
 
@@ -152,7 +152,7 @@ def build_parser() -> ArgumentParser:
     p.add_argument(
         "--lambda",
         dest="lambda_",
-        type=float_in(0.0, 1.0, lo_open=True, hi_open=True),
+        type=lambda_in_range(),
         help="the DCLF rate (default: the scenario's)",
     )
     return p

@@ -33,11 +33,18 @@ from walker_ros.analysis.sweep import (
     run_chunks,
 )
 from walker_ros.analysis.sweep_plots import plot_basin, plot_converge
-from walker_ros.cli.common import ArgumentParser, _shown, float_in, grid_in, int_in
+from walker_ros.cli.common import (
+    ArgumentParser,
+    _shown,
+    float_in,
+    grid_in,
+    int_in,
+    lambda_in_range,
+)
+from walker_ros.core.control.dclf import LAMBDA
 from walker_ros.core.sim.scenario import MAX_SLOPE_RAD, MAX_STEPS
 
 SLOPE = float_in(-MAX_SLOPE_RAD, MAX_SLOPE_RAD)
-LAMBDA = float_in(0.0, 1.0, lo_open=True, hi_open=True)
 STEPS = int_in(1, MAX_STEPS)
 
 
@@ -163,7 +170,7 @@ def build_parser() -> ArgumentParser:
     )
     p.add_argument("--basin-impulses", type=grid_in(-1.0, 1.0), default="-0.1:0.5:121")
     p.add_argument("--basin-steps", type=STEPS, default=15)
-    p.add_argument("--basin-lambda", type=LAMBDA, default=0.5)
+    p.add_argument("--basin-lambda", type=lambda_in_range(), default=LAMBDA.default)
     p.add_argument("--no-basin", action="store_true", help="only the convergence map")
     p.add_argument(
         "--sweeps",

@@ -1,11 +1,17 @@
 """The parameters of every walker node: name, default, description and allowed range or values
-(``params.ParamSpec``). Each node declares its table at start (``WalkerNode``); ``<exe> --help``
+(``params.ParamSpec``). A parameter that is a field of a core dataclass is ``ParamSpec.of`` that
+field: its default, range, unit and description are declared there, once (``core.declared``).
+Each node declares its table at start (``WalkerNode``); ``<exe> --help``
 prints it, and ``config/<node>.yaml`` holds the shipped values. The time scale, the sensor noise
 and the step limits are shared by several nodes (``params.py``)."""
 
 from __future__ import annotations
 
-from walker_ros.core.control.gait_supervisor import REFERENCE_MODES
+from walker_ros.core.control.dclf import DclfParams
+from walker_ros.core.control.gait_supervisor import SupervisorParams
+from walker_ros.core.control.slope_estimator import SlopeEstimatorParams
+from walker_ros.core.control.swing_control import SwingControlParams
+from walker_ros.core.sim.lockstep import ProtocolParams
 from walker_ros.core.sim.scenario import MAX_STEPS
 from walker_ros.ros import qos
 from walker_ros.ros.params import SCENARIO, SENSOR_NOISE, STEP_LIMITS, TIME_SCALE, ParamSpec
@@ -52,29 +58,11 @@ SIM = (
     SENSOR_NOISE,
     ParamSpec("seed", 0, "seed of the sensor noise", (0, 2**31 - 1)),
     *STEP_LIMITS,
-    ParamSpec("max_hip_torque", 100.0, "largest |hip torque| accepted", (0.0, 1e6)),
-    ParamSpec(
-        "max_impulse",
-        0.5,
-        "largest total |impulse| of the disturbances accepted for one step (they add up)",
-        (0.0, 10.0),
-    ),
-    ParamSpec(
-        "disturbance_max_steps_ahead",
-        100,
-        "a disturbance 'at step k' is accepted only for k at most this many steps after the last "
-        "mid-stance (and not after the run's last step)",
-        (1, MAX_STEPS),
-    ),
+    ParamSpec.of(ProtocolParams, "max_hip_torque"),
+    ParamSpec.of(ProtocolParams, "max_impulse"),
+    ParamSpec.of(ProtocolParams, "max_steps_ahead", "disturbance_max_steps_ahead"),
     ParamSpec("marker_rate_hz", 30.0, "marker updates per sim second (0: none)", (0.0, 1000.0)),
-    ParamSpec(
-        "command_timeout_s",
-        2.0,
-        "lockstep: wall seconds to wait for a torque or step command; then the rest of "
-        "that step goes on its swing plan's feed-forward (no torque) or passive (no step "
-        "command: zero hip torque, no push-off) (0: wait forever)",
-        (0.0, 3600.0),
-    ),
+    ParamSpec.of(ProtocolParams, "command_timeout_s"),
     ParamSpec(
         "recorder_lag_ticks",
         500,
@@ -96,12 +84,7 @@ SIM = (
         (0.1, 3600.0),
     ),
     ParamSpec("exit_when_done", True, "exit after the last step (status 0, 3 if it fell)"),
-    ParamSpec(
-        "on_fall",
-        "stop",
-        "stop: end the run (status 3); reset: restart at the gait of the current slope",
-        choices=("stop", "reset"),
-    ),
+    ParamSpec.of(ProtocolParams, "on_fall"),
     ParamSpec(
         "ack_every_ticks",
         1000,
@@ -115,24 +98,11 @@ SIM = (
 
 #: swing_controller_node
 SWING_CONTROLLER = (
-    ParamSpec("torque_limit", 50.0, "largest |hip torque| commanded", (1e-3, 1e6)),
-    ParamSpec(
-        "correction_horizon",
-        0.2,  # = swing_control.DEFAULT_CORRECTION_HORIZON (that module loads numba)
-        "time over which a tracking error is removed, in units of sqrt(l/g) (see core docs)",
-        (1e-3, 10.0),
-    ),
-    ParamSpec(
-        "aim_strike",
-        True,
-        "in the last two ticks, aim the strike at the commanded angle with the model",
-    ),
-    ParamSpec(
-        "swing_planner",
-        "clearance",  # = swing_constraint.DEFAULT_PLANNER (the scenario's, via the launch overlay)
-        "clearance: the swing constraint that keeps the foot above the ground; cubic: the paper's",
-        choices=("clearance", "cubic"),
-    ),
+    ParamSpec.of(SwingControlParams, "torque_limit"),
+    ParamSpec.of(SwingControlParams, "correction_horizon"),
+    ParamSpec.of(SwingControlParams, "aim_strike"),
+    # the scenario's, via the launch overlay:
+    ParamSpec.of(SwingControlParams, "planner", "swing_planner"),
     *TIME_SCALE,
     *STEP_LIMITS,
 )
@@ -141,16 +111,11 @@ SWING_CONTROLLER = (
 #: dclf_controller_node
 DCLF_CONTROLLER = (
     SCENARIO,
-    ParamSpec(
-        "lambda",
-        0.5,
-        "DCLF convergence rate: V_{k+1} = (1 - lambda) V_k (eq. 13); may be changed while running",
-        (0.001, 0.999),
-        dynamic=True,
-        from_scenario=lambda scn: scn.lambda_,
+    ParamSpec.of(
+        DclfParams, "lambda_", "lambda", dynamic=True, from_scenario=lambda scn: scn.lambda_
     ),
     *STEP_LIMITS,
-    ParamSpec("flat_slope_threshold_rad", 0.0005, "at or below: push-off regime", (0.0, 0.3)),
+    ParamSpec.of(DclfParams, "flat_slope_threshold_rad"),
     ParamSpec(
         "regime_from_reference",
         True,
@@ -158,34 +123,15 @@ DCLF_CONTROLLER = (
         "false: from the slope estimate and flat_slope_threshold_rad (the paper's walker)",
         from_scenario=lambda scn: scn.reference == "robust",
     ),
-    ParamSpec(
-        "contact_slope_tolerance_rad",
-        0.001,
-        "push-off at contact: re-plan it (eq. R1) when the ground measured there differs from "
-        "the step command's by more than this",
-        (0.0, 0.3),
-    ),
-    ParamSpec(
-        "vertical_speed_min",
-        0.02,
-        "push-off at contact: least |theta'| left when the new stance leg passes the vertical "
-        "(eq. R2; 0: no floor)",
-        (0.0, 1.0),
-    ),
+    ParamSpec.of(DclfParams, "contact_slope_tolerance_rad"),
+    ParamSpec.of(DclfParams, "vertical_speed_min"),
 )
 
 
 #: gait_supervisor_node
 GAIT_SUPERVISOR = (
     SCENARIO,
-    ParamSpec(
-        "reference_mode",
-        "robust",
-        "robust: eq. 21 with the regime held near the flat threshold (the default walker); "
-        "eq21: fit of eq. 21; exact: passive fixed point of the estimated slope; fixed",
-        choices=REFERENCE_MODES,
-        from_scenario=lambda scn: scn.reference,
-    ),
+    ParamSpec.of(SupervisorParams, "reference_mode", from_scenario=lambda scn: scn.reference),
     ParamSpec(
         "theta_dot_ref_fixed",
         0.0,
@@ -193,44 +139,30 @@ GAIT_SUPERVISOR = (
         (-2.0, 0.0),
         from_scenario=lambda scn: scn.theta_dot_ref if scn.theta_dot_ref is not None else 0.0,
     ),
-    ParamSpec(
-        "slope_change_threshold_rad", 0.002, "estimate change that is a transition", (1e-6, 0.3)
-    ),
-    ParamSpec("disturbance_threshold", 0.005, "|theta' - ref| that is a disturbance", (1e-6, 1.0)),
-    ParamSpec(
-        "flat_slope_threshold_rad",
-        0.0005,
-        "at or below: nominal gait, push-off",
-        (0.0, 0.3),
-    ),
-    ParamSpec(
-        "regime_hysteresis_rad",
-        0.0005,
-        "robust: keep the current regime while the estimate is this close to the flat threshold",
-        (0.0, 0.3),
-    ),
+    ParamSpec.of(SupervisorParams, "slope_change_threshold_rad"),
+    ParamSpec.of(SupervisorParams, "disturbance_threshold"),
+    ParamSpec.of(SupervisorParams, "flat_slope_threshold_rad"),
+    ParamSpec.of(SupervisorParams, "regime_hysteresis_rad"),
 )
 
 
 #: slope_estimator_node
 SLOPE_ESTIMATOR = (
     SCENARIO,
-    ParamSpec(
+    ParamSpec.of(
+        SlopeEstimatorParams,
         "initial_slope_rad",
-        0.0,
-        "prior slope (rad, > 0 downhill)",
-        (-0.3, 0.3),
         from_scenario=lambda scn: scn.terrain.slope_at_step(0),
     ),
-    ParamSpec("initial_variance", 1e-2, "prior variance (rad^2)", (1e-14, 1.0)),
-    ParamSpec("process_variance", 1e-8, "random-walk variance per step (rad^2)", (1e-16, 1.0)),
+    ParamSpec.of(SlopeEstimatorParams, "initial_variance"),
+    ParamSpec.of(SlopeEstimatorParams, "process_variance"),
     ParamSpec(
         "measurement_variance",
         0.0,
         "variance of one strike measurement (rad^2); 0: from sensor_noise_std_rad",
         (0.0, 1.0),
     ),
-    ParamSpec("gate_sigma", 4.0, "innovation gate for slope changes (std devs)", (0.5, 100.0)),
+    ParamSpec.of(SlopeEstimatorParams, "gate_sigma"),
     SENSOR_NOISE,
 )
 

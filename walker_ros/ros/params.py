@@ -25,6 +25,9 @@ from rcl_interfaces.msg import (
     ParameterType,
 )
 
+from walker_ros.core.control.dclf import DclfParams
+from walker_ros.core.declared import Declaration, declaration
+
 
 class ConfigError(ValueError):
     """A node's configuration cannot be used; the message says which parameter and why."""
@@ -40,6 +43,35 @@ class ParamSpec:
     dynamic: bool = False  # may be changed while the node runs (ranges still enforced)
     #: when not given, the value comes from the scenario (the node's ``scenario`` parameter)
     from_scenario: Callable[[Any], Any] | None = field(default=None, compare=False)
+    unit: str = ""  # "" for a dimensionless number, a string or where the name says it (_s, _hz)
+    #: the core field this parameter is (its default, range, unit and description come from it)
+    core: Declaration | None = field(default=None, compare=False)
+
+    @classmethod
+    def of(
+        cls,
+        owner: type,
+        field_name: str,
+        name: str | None = None,
+        *,
+        dynamic: bool = False,
+        from_scenario: Callable[[Any], Any] | None = None,
+    ) -> ParamSpec:
+        """The parameter that is the core field ``owner.field_name`` (``core.declared``): its
+        default, range or values, unit and description are that field's declaration; ``name``
+        the node's name for it (default: the field's)."""
+        d = declaration(owner, field_name)
+        return cls(
+            name or field_name,
+            d.default,
+            d.description,
+            d.range,
+            d.choices,
+            dynamic,
+            from_scenario,
+            d.unit,
+            d,
+        )
 
     @property
     def ros_type(self) -> int:
@@ -287,19 +319,9 @@ GRAVITY = ParamSpec(
 SENSOR_NOISE = ParamSpec(
     "sensor_noise_std_rad", 0.0, "std of joint-angle noise (velocity noise is 10x)", (0.0, 0.1)
 )
-PHI_MIN = ParamSpec(
-    "phi_strike_min_rad",
-    -1.0,
-    "longest step: most negative hip angle at strike",
-    (-1.5, -0.01),
-)
-PHI_MAX = ParamSpec(
-    "phi_strike_max_rad",
-    -0.05,
-    "shortest step: least negative hip angle at strike",
-    (-1.5, -0.01),
-)
-PUSH_OFF_MAX = ParamSpec("push_off_max", 0.6, "largest push-off impulse (M sqrt(g l))", (0.0, 2.0))
+PHI_MIN = ParamSpec.of(DclfParams, "phi_min_rad", "phi_strike_min_rad")
+PHI_MAX = ParamSpec.of(DclfParams, "phi_max_rad", "phi_strike_max_rad")
+PUSH_OFF_MAX = ParamSpec.of(DclfParams, "push_off_max")
 SCENARIO = ParamSpec(
     "scenario",
     "paper_2_changing_slope",

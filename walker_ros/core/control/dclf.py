@@ -31,6 +31,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import brentq, minimize_scalar
 
+from walker_ros.core.declared import check_fields, declaration, declared
 from walker_ros.core.gait.step_map import (
     next_theta_dot_mid,
     next_theta_dot_mid_and_slope,
@@ -44,25 +45,54 @@ from walker_ros.core.gait.step_map import (
 
 @dataclass(frozen=True)
 class DclfParams:
-    lambda_: float = 0.5  # convergence rate, 0 < lambda < 1 (paper: 0.2 .. 0.7)
-    phi_min_rad: float = -1.0  # longest step (most negative inter-leg angle at strike)
-    phi_max_rad: float = -0.05  # shortest step
-    push_off_max: float = 0.6  # largest push-off impulse (M sqrt(g l))
-    flat_slope_threshold_rad: float = 0.0005  # at or below this slope estimate: push-off regime
+    """The DCLF law's settings; each declared once here (``core.declared``: the dclf node's
+    parameters, the scenario's ``lambda`` and the docs take their default and range from it)."""
+
+    lambda_: float = declared(
+        0.5,
+        "DCLF convergence rate: V_{k+1} = (1 - lambda) V_k (eq. 13; the paper uses 0.2 .. 0.7)",
+        range=(0.001, 0.999),
+    )
+    phi_min_rad: float = declared(
+        -1.0, "longest step: most negative hip angle at strike", unit="rad", range=(-1.5, -0.01)
+    )
+    phi_max_rad: float = declared(
+        -0.05, "shortest step: least negative hip angle at strike", unit="rad", range=(-1.5, -0.01)
+    )
+    push_off_max: float = declared(
+        0.6, "largest push-off impulse", unit="M sqrt(g l)", range=(0.0, 2.0)
+    )
+    flat_slope_threshold_rad: float = declared(
+        0.0005,
+        "at or below this slope estimate: the nominal gait with push-off (push-off regime)",
+        unit="rad",
+        range=(0.0, 0.3),
+    )
     grid_points: int = 64  # samples of the step-angle range for root bracketing
     # push-off at contact (the robust walker, ``contact_push_off``):
-    contact_slope_tolerance_rad: float = 0.001  # re-plan when the contact measures more off
-    vertical_speed_min: float = 0.02  # least |theta'| left at the vertical after an impact (R2)
+    contact_slope_tolerance_rad: float = declared(
+        0.001,
+        "push-off at contact: re-plan it (eq. R1) when the ground measured there differs from "
+        "the step command's by more than this",
+        unit="rad",
+        range=(0.0, 0.3),
+    )
+    vertical_speed_min: float = declared(
+        0.02,
+        "push-off at contact: least |theta'| left when the new stance leg passes the vertical "
+        "(eq. R2; 0: no floor)",
+        unit="sqrt(g/l)",
+        range=(0.0, 1.0),
+    )
 
     def __post_init__(self) -> None:
-        if not 0.0 < self.lambda_ < 1.0:
-            raise ValueError(f"lambda must be in (0, 1), got {self.lambda_}")
+        check_fields(self)
         if not self.phi_min_rad < self.phi_max_rad < 0.0:
             raise ValueError("step-angle limits must satisfy phi_min < phi_max < 0")
-        if not self.push_off_max >= 0.0:
-            raise ValueError("push_off_max must be >= 0")
-        if not self.contact_slope_tolerance_rad >= 0.0 or not self.vertical_speed_min >= 0.0:
-            raise ValueError("contact_slope_tolerance_rad and vertical_speed_min must be >= 0")
+
+
+#: The DCLF rate's declaration (default, range): the one place to change them.
+LAMBDA = declaration(DclfParams, "lambda_")
 
 
 @dataclass(frozen=True)

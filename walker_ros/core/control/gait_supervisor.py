@@ -36,6 +36,8 @@ import math
 from dataclasses import dataclass
 from enum import Enum
 
+from walker_ros.core.control.dclf import DclfParams
+from walker_ros.core.declared import check_fields, declared, declared_as
 from walker_ros.core.gait.nominal_gait import nominal_gait
 from walker_ros.core.gait.poincare import NoGait, passive_gait
 
@@ -50,20 +52,29 @@ class GaitMode(Enum):
 
 @dataclass(frozen=True)
 class SupervisorParams:
-    reference_mode: str = "exact"
+    reference_mode: str = declared(
+        "exact",
+        "robust: eq. 21 with the regime held near the flat threshold (the default walker); "
+        "eq21: fit of eq. 21; exact: passive fixed point of the estimated slope; fixed",
+        choices=REFERENCE_MODES,
+    )
     theta_dot_ref_fixed: float = math.nan  # used by "fixed"; nan: the passive gait of the start
-    slope_change_threshold_rad: float = 0.002
-    disturbance_threshold: float = 0.005  # |theta' - ref| above which an error is a disturbance
-    flat_slope_threshold_rad: float = 0.0005
-    regime_hysteresis_rad: float = 0.0005  # robust: leave a regime only this far past the threshold
+    slope_change_threshold_rad: float = declared(
+        0.002, "estimate change that is a transition", unit="rad", range=(1e-6, 0.3)
+    )
+    disturbance_threshold: float = declared(
+        0.005, "|theta' - ref| that is a disturbance", unit="sqrt(g/l)", range=(1e-6, 1.0)
+    )
+    flat_slope_threshold_rad: float = declared_as(DclfParams, "flat_slope_threshold_rad")
+    regime_hysteresis_rad: float = declared(
+        0.0005,
+        "robust: keep the current regime while the estimate is this close to the flat threshold",
+        unit="rad",
+        range=(0.0, 0.3),
+    )
 
     def __post_init__(self) -> None:
-        if self.reference_mode not in REFERENCE_MODES:
-            raise ValueError(f"reference_mode must be one of {REFERENCE_MODES}")
-        if not self.slope_change_threshold_rad > 0 or not self.disturbance_threshold > 0:
-            raise ValueError("thresholds must be > 0")
-        if not self.regime_hysteresis_rad >= 0:
-            raise ValueError("regime_hysteresis_rad must be >= 0")
+        check_fields(self)
 
 
 @dataclass(frozen=True)

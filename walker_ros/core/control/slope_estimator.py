@@ -12,21 +12,30 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from walker_ros.core.declared import check_fields, declared
+
 
 @dataclass(frozen=True)
 class SlopeEstimatorParams:
-    initial_slope_rad: float = 0.0
-    initial_variance: float = 1e-2  # rad^2
-    process_variance: float = 1e-8  # rad^2 per step (random walk)
-    measurement_variance: float = 1e-10  # rad^2; set from the sensor noise
-    gate_sigma: float = 4.0
+    initial_slope_rad: float = declared(
+        0.0, "prior slope (> 0 downhill)", unit="rad", range=(-0.3, 0.3)
+    )
+    initial_variance: float = declared(1e-2, "prior variance", unit="rad^2", range=(1e-14, 1.0))
+    process_variance: float = declared(
+        1e-8, "random-walk variance per step", unit="rad^2", range=(1e-16, 1.0)
+    )
+    measurement_variance: float = declared(
+        1e-10,
+        "variance of one strike measurement (``measurement_variance_for`` the sensor noise)",
+        unit="rad^2",
+        range=(1e-20, 1.0),
+    )
+    gate_sigma: float = declared(
+        4.0, "innovation gate for slope changes", unit="std devs", range=(0.5, 100.0)
+    )
 
     def __post_init__(self) -> None:
-        for name in ("initial_variance", "process_variance", "measurement_variance"):
-            if not getattr(self, name) > 0.0:
-                raise ValueError(f"{name} must be > 0")
-        if not self.gate_sigma > 0.0:
-            raise ValueError("gate_sigma must be > 0")
+        check_fields(self)
 
 
 @dataclass(frozen=True)

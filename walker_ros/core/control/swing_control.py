@@ -67,6 +67,7 @@ from walker_ros.core.control.swing_constraint import (
     strike_vertex,
 )
 from walker_ros.core.control.swing_planner import plan_swing
+from walker_ros.core.declared import check_fields, declared
 from walker_ros.core.dynamics import guards, kernel
 from walker_ros.core.dynamics.integrator import DEFAULT_MAX_SUBSTEP
 from walker_ros.core.dynamics.jit import AVAILABLE, njit
@@ -80,20 +81,28 @@ DEFAULT_CORRECTION_HORIZON = 0.2
 
 @dataclass(frozen=True)
 class SwingControlParams:
-    torque_limit: float = 50.0
-    correction_horizon: float = DEFAULT_CORRECTION_HORIZON  # L, dimensionless time
-    aim_strike: bool = True
+    torque_limit: float = declared(
+        50.0, "largest |hip torque| commanded", unit="m g l", range=(1e-3, 1e6)
+    )
+    correction_horizon: float = declared(
+        DEFAULT_CORRECTION_HORIZON,
+        "time over which a tracking error is removed (see the module's docs)",
+        unit="sqrt(l/g)",
+        range=(1e-3, 10.0),
+    )
+    aim_strike: bool = declared(
+        True, "in the last two ticks, aim the strike at the commanded angle with the model"
+    )
     max_substep: float = DEFAULT_MAX_SUBSTEP
-    planner: str = DEFAULT_PLANNER  # one of PLANNERS
+    planner: str = declared(
+        DEFAULT_PLANNER,
+        "clearance: the swing constraint that keeps the foot above the ground; cubic: the paper's",
+        choices=PLANNERS,
+    )
     pass_rate: float = DEFAULT_PASS_RATE  # clearance: phi' - 2 theta' at mid-stance is -this
 
     def __post_init__(self) -> None:
-        if not self.torque_limit > 0:
-            raise ValueError("torque_limit must be > 0")
-        if not self.correction_horizon > 0:
-            raise ValueError("correction_horizon must be > 0")
-        if self.planner not in PLANNERS:
-            raise ValueError(f"planner must be one of {PLANNERS}, got {self.planner!r}")
+        check_fields(self)
         if not self.pass_rate > 0:
             raise ValueError("pass_rate must be > 0")
 

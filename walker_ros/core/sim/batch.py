@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from walker_ros.core.control.dclf import DclfParams, step_angle_array, target_velocity
+from walker_ros.core.control.dclf import LAMBDA, DclfParams, step_angle_array, target_velocity
 from walker_ros.core.gait.step_map import next_theta_dot_mid_array, strike_admissible_array
 
 
@@ -52,8 +52,9 @@ def walk_downhill(
     ref = np.broadcast_to(np.asarray(theta_dot_ref, dtype=float), (n,))
     pref = np.broadcast_to(np.asarray(phi_ref, dtype=float), (n,))
     lam = np.broadcast_to(np.asarray(p.lambda_ if lambda_ is None else lambda_, dtype=float), (n,))
-    if not np.all((lam > 0.0) & (lam < 1.0)):
-        raise ValueError("lambda must be in (0, 1)")
+    lo, hi = LAMBDA.range or (0.0, 1.0)
+    if not np.all((lam >= lo) & (lam <= hi)):
+        raise ValueError(f"lambda must be in {LAMBDA.allowed()}")
     if impulse_at_0 is not None:
         td = td - np.asarray(impulse_at_0, dtype=float) * np.cos(slope)
     if impulses is not None:

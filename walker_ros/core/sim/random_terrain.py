@@ -19,6 +19,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from walker_ros.core.control.dclf import LAMBDA
+
 
 @dataclass(frozen=True)
 class TerrainSpec:
@@ -44,7 +46,7 @@ class TerrainSpec:
 
 
 def random_terrain(
-    seed: int, spec: TerrainSpec, lambda_: float = 0.5, reference: str | None = None
+    seed: int, spec: TerrainSpec, lambda_: float = LAMBDA.default, reference: str | None = None
 ) -> dict:
     """The scenario mapping of one random terrain (``reference`` None: the default walker)."""
     # Two streams, each drawn step by step: the first N steps of a terrain are the same whatever

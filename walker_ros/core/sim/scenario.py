@@ -4,7 +4,7 @@ Keys (all optional except ``steps``)::
 
     name: text
     steps: 60                      # mid-stances to walk after step 0
-    lambda: 0.5                    # DCLF convergence rate, 0 < lambda < 1
+    lambda: 0.3                    # DCLF convergence rate (default and range: DclfParams)
     slope: 0.009                   # constant slope (rad, > 0 downhill), or instead:
     slope_profile: [{from_step: 0, slope: 0.001}, {from_step: 5, slope: 0.005}]
     initial: {theta_dot_mid: -0.1} # start at mid-stance with that velocity (step 0)
@@ -57,6 +57,7 @@ from typing import Any
 
 import yaml
 
+from walker_ros.core.control.dclf import LAMBDA
 from walker_ros.core.control.gait_supervisor import REFERENCE_MODES
 from walker_ros.core.control.swing_constraint import DEFAULT_PLANNER, PLANNERS
 from walker_ros.core.dynamics.terrain import SlopeProfile
@@ -184,8 +185,8 @@ def _text(value: Any, key: str) -> str:
 
 def _lambda(value: Any, key: str) -> float:
     v = _number(value, key)
-    if not 0.0 < v < 1.0:
-        raise ScenarioError(f"scenario key '{key}': expected 0 < lambda < 1, got {v}")
+    if LAMBDA.problem(v) is not None:
+        raise ScenarioError(f"scenario key '{key}': expected lambda {LAMBDA.allowed()}, got {v}")
     return v
 
 
@@ -230,7 +231,7 @@ def parse_scenario(data: Any, name: str = "scenario") -> Scenario:
     if "steps" not in data:
         raise ScenarioError("scenario key 'steps' is missing: expected an integer >= 1")
     steps = _positive_int(data["steps"], "steps")
-    lam = _lambda(data.get("lambda", 0.5), "lambda")
+    lam = _lambda(data.get("lambda", LAMBDA.default), "lambda")
     if "slope" in data and "slope_profile" in data:
         raise ScenarioError("scenario keys 'slope' and 'slope_profile': give one, not both")
     if "slope_profile" in data:
