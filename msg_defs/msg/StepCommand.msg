@@ -6,6 +6,7 @@ float64 push_off               # push-off impulse (M sqrt(g l))
 float64 theta_dot_mid          # the mid-stance velocity the command answers
 float64 theta_dot_ref
 float64 theta_dot_target       # theta'_{k+1} with V_{k+1} = (1 - lambda) V_k
+float64 dclf_lambda            # the lambda of eq. 13 this command was computed with
 float64 theta_dot_predicted    # theta'_{k+1} the map predicts for this command
 float64 v_k
 float64 v_next_predicted

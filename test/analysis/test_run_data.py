@@ -58,3 +58,88 @@ def test_an_alias_bomb_attached_to_a_bag_is_refused_with_a_warning(tmp_path):
     run = load_run(tmp_path / "bag")
     assert [r.step for r in run.rows] == [0, 1, 2] and run.scenario is None
     assert any("aliases are not allowed" in w for w in run.warnings), run.warnings
+
+
+# -- the lambda of each step: from its step command (walker_msgs/StepCommand.dclf_lambda) -------
+STEP_COMMAND = "walker_msgs/msg/StepCommand"
+
+
+def _old_step_command(msg) -> bytes:
+    """``msg``'s CDR as a StepCommand from before ``dclf_lambda`` (the field removed): the field
+    is a float64 between float64s, so the bytes after it keep their alignment."""
+    import struct
+
+    from rclpy.serialization import serialize_message
+
+    marker = 0.123456789012345
+    raw = serialize_message(type(msg)(**{**_fields(msg), "dclf_lambda": marker}))
+    at = raw.index(struct.pack("<d", marker))
+    assert raw.count(struct.pack("<d", marker)) == 1
+    return raw[:at] + raw[at + 8 :]
+
+
+def _fields(msg) -> dict:
+    return {f: getattr(msg, f) for f in msg.get_fields_and_field_types()}
+
+
+def _lambda_bag(path, carried: bool):
+    """Steps 0-3 of a bag whose scenario says lambda 0.6; the DCLF node's /parameter_events say
+    0.2 from before step 2's command, and the commands carry 0.6, 0.6, 0.4 (``carried``) or, as
+    recorded before the field existed, nothing."""
+    from rcl_interfaces.msg import Parameter, ParameterEvent, ParameterValue
+    from rclpy.serialization import serialize_message
+    from walker_msgs.msg import MidStance, StepCommand
+
+    from walker_ros.bag.metadata import qos_dict
+    from walker_ros.bag.schema import message_definition
+    from walker_ros.bag.writer import BagWriter
+
+    w = BagWriter(path)
+    if not carried:  # the schema as it was: no dclf_lambda line
+        text = "\n".join(
+            ln for ln in message_definition(STEP_COMMAND).splitlines() if "dclf_lambda" not in ln
+        )
+        w._schemas[STEP_COMMAND] = w._w.register_schema(STEP_COMMAND, "ros2msg", text.encode())
+    q = [qos_dict("reliable", "x", 1)]
+    w.add_topic("/walker/mid_stance", "walker_msgs/msg/MidStance", q)
+    w.add_topic("/walker/step_command", STEP_COMMAND, q)
+    w.add_topic("/parameter_events", "rcl_interfaces/msg/ParameterEvent", q)
+    scenario = b"name: t\nsteps: 3\nslope: 0.009\nlambda: 0.6\n"
+    w.add_attachment("scenario.yaml", "application/yaml", scenario, 1)
+    t = 1
+    for k, lam in enumerate((0.6, 0.6, 0.4)):
+        w.write("/walker/mid_stance", t, serialize_message(MidStance(step=k, time=float(k))))
+        if k == 2:
+            value = ParameterValue(type=3, double_value=0.2)
+            event = ParameterEvent(
+                node="/walker/dclf_controller",
+                changed_parameters=[Parameter(name="lambda", value=value)],
+            )
+            w.write("/parameter_events", t + 1, serialize_message(event))
+        cmd = StepCommand(step=k, phi_strike=-0.4, dclf_lambda=lam, v_k=float("nan"))
+        data = serialize_message(cmd) if carried else _old_step_command(cmd)
+        w.write("/walker/step_command", t + 2, data)
+        t += 10
+    w.write("/walker/mid_stance", t, serialize_message(MidStance(step=3, time=3.0)))
+    w.close()
+
+
+def test_each_step_takes_the_lambda_its_command_carries(tmp_path):
+    from walker_ros.analysis.run_data import load_run
+
+    _lambda_bag(tmp_path / "bag", carried=True)
+    run = load_run(tmp_path / "bag")
+    by_step = {r.step: r.dclf_lambda for r in run.rows if not math.isnan(r.dclf_lambda)}
+    assert by_step == {0: 0.6, 1: 0.6, 2: 0.4}  # the commands', not the parameter events' 0.2
+    assert run.summary["lambda_changes"] == [{"step": 2, "lambda": 0.4}]
+
+
+def test_a_bag_from_before_the_field_takes_lambda_from_the_parameter_events(tmp_path):
+    from walker_ros.analysis.run_data import load_run
+
+    _lambda_bag(tmp_path / "bag", carried=False)
+    run = load_run(tmp_path / "bag")
+    assert not any("skipped" in w for w in run.warnings), run.warnings  # decoded with its schema
+    by_step = {r.step: r.dclf_lambda for r in run.rows if not math.isnan(r.dclf_lambda)}
+    assert by_step == {0: 0.6, 1: 0.6, 2: 0.2}
+    assert [r.phi_command for r in run.rows[:3]] == [-0.4] * 3  # the old layout read right

@@ -236,3 +236,40 @@ def test_the_docs_page_names_the_declaration():
     page = (Path(ROOT) / "docs/nodes.md").read_text()
     assert f"| `lambda` | double |  | `from the scenario (else {LAMBDA.default!r})` |" in page
     assert "`DclfParams.lambda_`" in page
+
+
+def test_the_step_command_carries_the_lambda_it_was_computed_with():
+    """The DCLF node fills walker_msgs/StepCommand.dclf_lambda with the rate of that command's
+    law, also after lambda is changed while running."""
+    import math
+
+    import rclpy
+    from rclpy.parameter import Parameter
+    from walker_msgs.msg import GaitReference, MidStance, SlopeEstimate
+
+    from walker_ros.core.control.dclf import target_velocity
+    from walker_ros.ros.dclf_controller_node import DclfControllerNode
+
+    rclpy.init()
+    try:
+        node = DclfControllerNode(cli_args=["--ros-args", "-p", "lambda:=0.3"])
+        sent = []
+        node.pub.publish = sent.append
+        ref = GaitReference(theta_dot_ref=-0.06, phi_ref=-0.4, regime="step_length")
+
+        def command(k: int):
+            mid = MidStance(step=k, theta_dot=-0.08)
+            node.process(
+                [(k, {"mid": mid, "reference": ref, "estimate": SlopeEstimate(slope=0.009)})]
+            )
+            return sent[-1]
+
+        first = command(0)
+        node.set_parameters([Parameter("lambda", Parameter.Type.DOUBLE, 0.7)])
+        second = command(1)
+        node.destroy_node()
+    finally:
+        rclpy.shutdown()
+    for msg, lam in ((first, 0.3), (second, 0.7)):
+        assert msg.dclf_lambda == lam
+        assert math.isclose(msg.theta_dot_target, target_velocity(-0.08, -0.06, lam))

@@ -195,6 +195,7 @@ def _load_bag(path: Path, progress: Callable[[str], None] | None) -> RunData:
     js_rows: list[tuple] = []
     undecodable: dict[str, int] = {}
     # the DCLF node's lambda changes and its step commands, in the order they were recorded
+    # (for a bag whose step commands do not carry their lambda)
     lambda_log: list[tuple[str, float]] = []
     n = 0
     for ch, msg in scan(path, res):
@@ -229,6 +230,9 @@ def _load_bag(path: Path, progress: Callable[[str], None] | None) -> RunData:
             continue
         if ch.topic == "/walker/step_command":
             lambda_log.append(("command", float(m.step)))
+            carried = getattr(m, "dclf_lambda", None)  # absent from a bag recorded before it
+            if carried is not None:
+                lambda_log.append(("carried", float(carried)))
         by_topic[ch.topic].append(m)
     if not res.is_mcap:
         raise RunDataError(f"{path}: {res.problem}")
@@ -323,17 +327,25 @@ def _load_bag(path: Path, progress: Callable[[str], None] | None) -> RunData:
 def _lambda_per_step(
     rows: list[StepRecord], log: list[tuple[str, float]], lam0: float, warnings: list[str]
 ) -> list[dict]:
-    """Fill each stepped row's ``dclf_lambda``: the DCLF node's lambda when it published that
-    step's command (its last recorded change before the command, else ``lam0``, the value at the
+    """Fill each stepped row's ``dclf_lambda``: the lambda its step command was computed with -
+    the one the command carries (``walker_msgs/StepCommand.dclf_lambda``), or for a bag recorded
+    before the message had it, the DCLF node's lambda when it published the command (its last
+    recorded change on /parameter_events before the command, else ``lam0``, the value at the
     start). Returns the changes as [{step, lambda}] (empty if lambda never changed). A command
     whose own prediction V_(k+1) = (1 - lambda) V_k disagrees is reported in ``warnings``."""
     current = lam0
     at_command: dict[int, float] = {}
+    carried: dict[int, float] = {}
+    step = -1
     for kind, value in log:
         if kind == "lambda":
             current = value
-        else:
-            at_command.setdefault(int(value), current)
+        elif kind == "command":
+            step = int(value)
+            at_command.setdefault(step, current)
+        elif math.isfinite(value):  # "carried": the lambda of the command just logged
+            carried.setdefault(step, value)
+    at_command.update(carried)
     changes, last = [], lam0
     for r in rows:
         if math.isnan(r.phi_command):

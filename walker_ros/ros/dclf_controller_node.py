@@ -152,6 +152,7 @@ class DclfControllerNode(WalkerNode):
                 theta_dot_mid=cmd.theta_dot_mid,
                 theta_dot_ref=cmd.theta_dot_ref,
                 theta_dot_target=cmd.theta_dot_target,
+                dclf_lambda=self.params.lambda_,  # the rate the command was computed with
                 theta_dot_predicted=cmd.theta_dot_predicted,
                 v_k=cmd.v_k,
                 v_next_predicted=cmd.v_next_predicted,
