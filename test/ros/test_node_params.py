@@ -179,7 +179,8 @@ TYPED = [
     re.compile(r"0?\.0010*\s*,\s*0?\.9990*\b"),  # the range
     re.compile(r"\blam\w*\s*[<>]=?\s*[01](\.0*)?\b", re.I),  # 0 < lambda, lambda < 1
     re.compile(r"\b[01](\.0*)?\s*<=?\s*(self\.|p\.|params\.)?lam\w*", re.I),
-    re.compile(r"float_in\(\s*0(\.0*)?\s*,\s*1(\.0*)?\s*,\s*lo_open=True,\s*hi_open=True\)"),
+    # an argument type of the open interval (0, 1): float_in(0.0, 1.0, ...), grid_in(...)
+    re.compile(r"(float|grid)_in\(\s*0(\.0*)?\s*,\s*1(\.0*)?\s*,\s*lo_open=True,\s*hi_open=True"),
 ]
 
 
@@ -212,6 +213,7 @@ def test_the_lambda_scan_finds_what_it_looks_for():
         "ok = 0.0 < lam < 1.0\n",
         "ok = 0 < self.lambda_ < 1\n",
         "t = float_in(0.0, 1.0, lo_open=True, hi_open=True)\n",
+        "g = grid_in(0.0, 1.0, lo_open=True, hi_open=True)\n",
     ):
         assert typed_lambda(line), line
     for line in (

@@ -136,6 +136,14 @@ def lambda_in_range() -> Callable[[str], float]:
     return float_in(lo, hi)
 
 
+def lambda_grid() -> Callable[[str], str]:
+    """An argparse ``type`` for a grid of DCLF rates (``grid_in``), each in the declared range."""
+    from walker_ros.core.control.dclf import LAMBDA
+
+    lo, hi = LAMBDA.range or (0.0, 1.0)
+    return grid_in(lo, hi)
+
+
 def grid_in(
     lo: float,
     hi: float,

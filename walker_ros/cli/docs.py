@@ -9,7 +9,9 @@ Each generated section of a page sits between two markers,
 and is rewritten in place; the prose around it is left as it is. The sections:
 
 - ``params`` (docs/nodes.md): every node's parameter table, from its ``PARAMS``
-  (``walker_ros/ros/node_params.py``) and the shared ones (``walker_ros/ros/params.py``);
+  (``walker_ros/ros/node_params.py``) and the shared ones (``walker_ros/ros/params.py``); a
+  parameter that is a core field has its default, range, unit and description from the field's
+  declaration (``walker_ros/core/declared.py``), named in the column "declared in";
 - ``topics`` (docs/nodes.md): every topic, from ``qos.WALKER_TOPICS`` and ``ownership.OWNERS``;
 - ``messages`` (docs/nodes.md): every custom message, ``msg_defs/msg/*.msg`` verbatim;
 - ``cli`` (docs/cli.md): every console script's ``--help``, from its argparse parser.

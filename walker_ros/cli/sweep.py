@@ -39,6 +39,7 @@ from walker_ros.cli.common import (
     float_in,
     grid_in,
     int_in,
+    lambda_grid,
     lambda_in_range,
 )
 from walker_ros.core.control.dclf import LAMBDA
@@ -145,7 +146,7 @@ def build_parser() -> ArgumentParser:
     p.add_argument("--slope", type=SLOPE, default=0.009, help="slope of the convergence map")
     p.add_argument(
         "--lambdas",
-        type=grid_in(0.0, 1.0, lo_open=True, hi_open=True),
+        type=lambda_grid(),
         default="0.1:0.9:17",
         help="a:b:n or list (write --impulses=-0.06:0.12:37 for a negative start)",
     )
@@ -185,7 +186,7 @@ def build_parser() -> ArgumentParser:
     )
     p.add_argument(
         "--survival-lambdas",
-        type=grid_in(0.0, 1.0, lo_open=True, hi_open=True),
+        type=lambda_grid(),
         default="0.2,0.5,0.7",
     )
     p.add_argument(

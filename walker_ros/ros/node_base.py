@@ -914,7 +914,9 @@ def _help(factory, prog: str) -> int:
     if cls is not None:
         print("parameters:")
         for s in cls.PARAMS:
+            unit = f"; unit {s.unit}" if s.unit else ""
             print(
-                f"  {s.name} (default {s.default_text()}; allowed {s.allowed()}): {s.description}"
+                f"  {s.name} (default {s.default_text()}; allowed {s.allowed()}{unit}): "
+                f"{s.description}"
             )
     return EXIT_OK

@@ -53,7 +53,7 @@ class GaitMode(Enum):
 @dataclass(frozen=True)
 class SupervisorParams:
     reference_mode: str = declared(
-        "exact",
+        "robust",
         "robust: eq. 21 with the regime held near the flat threshold (the default walker); "
         "eq21: fit of eq. 21; exact: passive fixed point of the estimated slope; fixed",
         choices=REFERENCE_MODES,

@@ -58,14 +58,15 @@ from typing import Any
 import yaml
 
 from walker_ros.core.control.dclf import LAMBDA
-from walker_ros.core.control.gait_supervisor import REFERENCE_MODES
+from walker_ros.core.control.gait_supervisor import REFERENCE_MODES, SupervisorParams
 from walker_ros.core.control.swing_constraint import DEFAULT_PLANNER, PLANNERS
+from walker_ros.core.declared import declaration
 from walker_ros.core.dynamics.terrain import SlopeProfile
 from walker_ros.core.sim.input_files import InputFileError, read_regular_file
 
 CONTROL_MODES = ("dclf", "passive")
 PUSH_OFF_TIMINGS = ("contact", "mid_stance")
-DEFAULT_REFERENCE = "robust"
+DEFAULT_REFERENCE = declaration(SupervisorParams, "reference_mode").default
 MAX_FILE_BYTES = 1024 * 1024  # the shipped scenarios are under 1 kB
 MAX_DEPTH = 16  # nesting of YAML collections (a scenario needs 3)
 MAX_STEPS = 20_000
