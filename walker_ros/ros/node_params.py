@@ -12,7 +12,7 @@ from walker_ros.core.control.gait_supervisor import SupervisorParams
 from walker_ros.core.control.slope_estimator import SlopeEstimatorParams
 from walker_ros.core.control.swing_control import SwingControlParams
 from walker_ros.core.sim.lockstep import ProtocolParams
-from walker_ros.core.sim.scenario import MAX_STEPS
+from walker_ros.core.sim.scenario import MAX_SEED, MAX_STEPS
 from walker_ros.ros import qos
 from walker_ros.ros.params import SCENARIO, SENSOR_NOISE, STEP_LIMITS, TIME_SCALE, ParamSpec
 
@@ -56,7 +56,7 @@ SIM = (
         (1e-6, 1e6),
     ),
     SENSOR_NOISE,
-    ParamSpec("seed", 0, "seed of the sensor noise", (0, 2**31 - 1)),
+    ParamSpec("seed", 0, "seed of the sensor noise", (0, MAX_SEED)),  # the scenario's limit
     *STEP_LIMITS,
     ParamSpec.of(ProtocolParams, "max_hip_torque"),
     ParamSpec.of(ProtocolParams, "max_impulse"),

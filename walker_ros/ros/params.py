@@ -27,6 +27,7 @@ from rcl_interfaces.msg import (
 
 from walker_ros.core.control.dclf import DclfParams
 from walker_ros.core.declared import Declaration, declaration
+from walker_ros.core.sim.scenario import MAX_SENSOR_NOISE_RAD
 
 
 class ConfigError(ValueError):
@@ -317,7 +318,10 @@ GRAVITY = ParamSpec(
     "gravity_m_s2", 9.81, "gravity g: sets the time scale sqrt(l/g)", (0.01, 1000.0)
 )
 SENSOR_NOISE = ParamSpec(
-    "sensor_noise_std_rad", 0.0, "std of joint-angle noise (velocity noise is 10x)", (0.0, 0.1)
+    "sensor_noise_std_rad",
+    0.0,
+    "std of joint-angle noise (velocity noise is 10x)",
+    (0.0, MAX_SENSOR_NOISE_RAD),  # the scenario's limit
 )
 PHI_MIN = ParamSpec.of(DclfParams, "phi_min_rad", "phi_strike_min_rad")
 PHI_MAX = ParamSpec.of(DclfParams, "phi_max_rad", "phi_strike_max_rad")

@@ -89,8 +89,8 @@ _KEYS = {
     "sensor_noise_seed",
     "swing_planner",
 }
-MAX_SENSOR_NOISE_RAD = 0.1  # the sim node's parameter range (ros/params.py)
-MAX_SEED = 2**31 - 1
+MAX_SENSOR_NOISE_RAD = 0.1  # also the nodes' sensor_noise_std_rad range (ros/params.py)
+MAX_SEED = 2**31 - 1  # also the sim node's seed range
 
 
 class ScenarioError(ValueError):
