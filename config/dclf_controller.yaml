@@ -1,6 +1,6 @@
-# The parameters that are core fields (DclfParams: the step limits, push_off_max, the flat-slope
-# threshold, the contact tolerances) take their declared defaults (docs/nodes.md, column
-# "declared in"), lambda the scenario's; set one here only to change it.
+# Every parameter of the DCLF node is a core field (DclfParams: lambda, the step limits,
+# push_off_max, the flat-slope threshold, the contact tolerances) with its declared default
+# (docs/nodes.md, column "declared in"), or a value taken from the scenario (lambda,
+# regime_from_reference; the launcher hands them over). Set one here only to change it.
 /**/dclf_controller:
-  ros__parameters:
-    regime_from_reference: true # the robust walker (the launcher sets false for the paper's references)
+  ros__parameters: {}

@@ -69,3 +69,45 @@ def test_a_5001_digit_step_count_or_a_repeated_key_is_one_line_and_status_2(tmp_
             lines = p.stderr.strip().splitlines()
             assert len(lines) == 1 and ("5001 digits" in lines[0] or "given twice" in lines[0])
             assert not (tmp_path / "o.yaml").exists() and not (tmp_path / "out").exists()
+
+
+def test_the_overlay_hands_every_node_its_scenario_values(tmp_path):
+    """The scenario is resolved once, by the launcher: each node's section holds every value its
+    table takes from the scenario (``ParamSpec.from_scenario``), --lambda included."""
+    from walker_ros.cli.stack_params import overlay
+    from walker_ros.core.sim.scenario import load_scenario
+    from walker_ros.ros import node_params
+
+    scn_file = ROOT / "config/scenarios/paper_1_push.yaml"
+    scn = load_scenario(scn_file)
+    data, _ = overlay(scn_file, "bag", None, None, lambda_=0.3)
+    wanted = 0
+    for node, table in node_params.TABLES.items():
+        given = data.get(f"/**/{node}", {}).get("ros__parameters", {})
+        for s in table:
+            if s.from_scenario is not None:
+                expected = 0.3 if s.name == "lambda" else s.from_scenario(scn)
+                assert given.get(s.name) == expected, (node, s.name)
+                wanted += 1
+    assert wanted >= 5
+    assert data["/**/gait_supervisor"]["ros__parameters"]["reference_mode"] == scn.reference
+
+
+def test_a_node_given_its_scenario_values_does_not_read_the_scenario():
+    import pytest
+    import rclpy
+
+    from walker_ros.ros.dclf_controller_node import DclfControllerNode
+    from walker_ros.ros.params import ConfigError
+
+    missing = ["-p", "scenario:=/nonexistent/scenario.yaml"]
+    given = ["-p", "lambda:=0.4", "-p", "regime_from_reference:=false"]
+    rclpy.init()
+    try:
+        node = DclfControllerNode(cli_args=["--ros-args", *missing, *given])
+        assert node.scenario is None and node.params.lambda_ == 0.4
+        node.destroy_node()
+        with pytest.raises(ConfigError, match="no such file"):  # one value not given: it reads
+            DclfControllerNode(cli_args=["--ros-args", *missing, *given[:2]])
+    finally:
+        rclpy.shutdown()

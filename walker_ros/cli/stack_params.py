@@ -6,13 +6,15 @@ file (in ``share/walker_ros/config``), and whether only a controlled (DCLF) run 
 ``scripts/walker_stack.sh`` (through ``--nodes``) and ``launch/walker_stack.launch.py`` start the
 nodes from it, each with ``config/walker.yaml``, its own file and the overlay, in that order.
 
-The overlay (``--out``) gives every node the scenario file (``/**: scenario``: each node takes what
-it needs from it - lambda, the reference mode, the estimator's prior - exactly as a node started
-by hand with ``-p scenario:=FILE`` does), the simulator the step count and mode, the recorder the
-bag path, and the DCLF node ``lambda`` only if ``--lambda`` is given. It prints the scenario's
-control mode (dclf | passive) on stdout for the launcher; a bad scenario exits 2 naming the key.
-(The push-off timing of the robust walker comes with the scenario too: the sim reads its
-``push_off`` key, the DCLF node its ``reference`` for ``regime_from_reference``.)
+The overlay (``--out``) resolves the scenario once and hands each node the values it takes from
+it (``node_params.scenario_values``: the DCLF node lambda - ``--lambda`` if given - and
+``regime_from_reference``, the supervisor its reference mode, the estimator its prior; the swing
+controller the swing planner), so those nodes do not read the file; a node started by hand with
+only ``-p scenario:=FILE`` resolves them itself with the same functions. Every node also gets the
+file (``/**: scenario``): the simulator walks it (terrain, disturbances, start, push-off timing)
+and the recorder stores it in the bag. The simulator gets the step count and mode, the recorder
+the bag path. It prints the scenario's control mode (dclf | passive) on stdout for the launcher;
+a bad scenario exits 2 naming the key.
 
 Every string is written quoted: rcl's parameter parser types an unquoted ``1e3`` or ``true`` as a
 number or a boolean, so a bag called ``1e3`` used to reach the recorder as the float 1000.0.
@@ -98,6 +100,8 @@ def overlay(
         scn = scn.with_overrides(steps=steps)
     if lambda_ is not None:
         scn = scn.with_overrides(lambda_=lambda_)  # checked like the scenario's own
+    from walker_ros.ros.node_params import scenario_values
+
     sim: dict = {"steps": scn.steps}
     if mode is not None:
         sim["mode"] = mode
@@ -107,8 +111,9 @@ def overlay(
         "/**/recorder": {"ros__parameters": {"bag_path": bag}},
         "/**/swing_controller": {"ros__parameters": {"swing_planner": scn.swing_planner}},
     }
-    if lambda_ is not None:
-        data["/**/dclf_controller"] = {"ros__parameters": {"lambda": scn.lambda_}}
+    # the scenario resolved here, once: each node gets the values it would take from it
+    for node, values in scenario_values(scn).items():
+        data.setdefault(f"/**/{node}", {"ros__parameters": {}})["ros__parameters"].update(values)
     return data, scn.control
 
 

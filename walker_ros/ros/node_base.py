@@ -156,7 +156,11 @@ class WalkerNode(SimTimeNode):
         self.scenario = None
         self.from_scenario: list[str] = []
         defaults: dict[str, Any] = {}
-        if any(s.from_scenario is not None for s in self.PARAMS):
+        # Given every such value (the launcher resolves the scenario once and hands them over:
+        # ``node_params.scenario_values``), the node does not read the scenario file.
+        if any(
+            s.from_scenario is not None and given_value(self, s.name) is None for s in self.PARAMS
+        ):
             from walker_ros.ros.paths import scenario_param
 
             spec = next(s for s in self.PARAMS if s.name == "scenario")
@@ -540,7 +544,10 @@ class WalkerNode(SimTimeNode):
     def ready_details(self) -> str:
         """What the node's one 'ready' line says (the values it took from its scenario)."""
         if self.scenario is None:
-            return ""
+            given = ", ".join(
+                f"{s.name} = {self.p[s.name]!r}" for s in self.PARAMS if s.from_scenario
+            )
+            return f"scenario values given ({given})" if given else ""
         taken = ", ".join(f"{n} = {self.p[n]!r}" for n in self.from_scenario)
         return f"scenario {self.scenario.name!r}" + (f" ({taken})" if taken else "")
 

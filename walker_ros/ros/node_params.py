@@ -197,3 +197,27 @@ RECORDER = (
     ),
     ParamSpec("record_parameters", True, "store every node's parameters in the bag"),
 )
+
+
+#: every node's table, by node name (the names of ``stack_params.STACK_NODES``)
+TABLES = {
+    "sim": SIM,
+    "swing_controller": SWING_CONTROLLER,
+    "dclf_controller": DCLF_CONTROLLER,
+    "gait_supervisor": GAIT_SUPERVISOR,
+    "slope_estimator": SLOPE_ESTIMATOR,
+    "recorder": RECORDER,
+}
+
+
+def scenario_values(scn) -> dict[str, dict]:
+    """The scenario resolved once: for each node, the values its table takes from the scenario
+    (each ``ParamSpec.from_scenario``: lambda, the reference mode, the estimator's prior ...).
+    The launcher hands them to the nodes as parameters; a node started by hand with only
+    ``-p scenario:=FILE`` resolves them itself with the same functions."""
+    out = {}
+    for node, table in TABLES.items():
+        values = {s.name: s.from_scenario(scn) for s in table if s.from_scenario is not None}
+        if values:
+            out[node] = values
+    return out

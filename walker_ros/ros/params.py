@@ -329,8 +329,8 @@ PUSH_OFF_MAX = ParamSpec.of(DclfParams, "push_off_max")
 SCENARIO = ParamSpec(
     "scenario",
     "paper_2_changing_slope",
-    "scenario file, or the name of a shipped one (config/scenarios/); every node that needs "
-    "something from it reads the same file",
+    "scenario file, or the name of a shipped one (config/scenarios/); the values a node takes "
+    "from it are read from this file unless given (the launcher gives them)",
 )
 EXIT_ON_RUN_END = ParamSpec(
     "exit_on_run_end",
