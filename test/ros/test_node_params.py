@@ -157,7 +157,14 @@ def test_every_lambda_reader_takes_the_declared_bounds():
 
 def test_a_bad_lambda_stops_the_node_naming_the_parameter_and_the_range():
     out = subprocess.run(
-        [PYTHON, "-m", "walker_ros.ros.nodes.dclf_controller_node", "--ros-args", "-p", "lambda:=0.9995"],
+        [
+            PYTHON,
+            "-m",
+            "walker_ros.ros.nodes.dclf_controller_node",
+            "--ros-args",
+            "-p",
+            "lambda:=0.9995",
+        ],
         capture_output=True,
         text=True,
         timeout=120,

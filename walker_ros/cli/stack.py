@@ -52,7 +52,7 @@ from typing import IO, Protocol
 
 from walker_ros import exit_codes
 from walker_ros.cli import run_domain
-from walker_ros.cli.common import ArgumentParser, float_in, int_in
+from walker_ros.cli.common import ArgumentParser, int_in, lambda_in_range
 from walker_ros.cli.stack_params import CONTAINER, SHARED_PARAMS_FILE, dump_params, processes_for
 
 PROG = "walker_stack"
@@ -482,7 +482,7 @@ def build_parser() -> ArgumentParser:
     p.add_argument(
         "--lambda",
         dest="lambda_",
-        type=float_in(0.0, 1.0, lo_open=True, hi_open=True),
+        type=lambda_in_range(),
         help="the DCLF rate (default: the scenario's)",
     )
     p.add_argument(

@@ -4,6 +4,7 @@ the passive fallback on timeouts, re-sent joint states, recorder pacing, disturb
 from __future__ import annotations
 
 import math
+from typing import ClassVar
 
 import pytest
 
@@ -720,6 +721,7 @@ class _SwingDiesAt(SimProtocol):
     answers again from the next tick on (restarted at once)."""
 
     kill_tick: int | None = None
+    notes: ClassVar[list[str]] = []
 
     def torque_answer(self, tick, step, swing_active, effort):
         if self.kill_tick is not None and tick >= self.kill_tick:
