@@ -61,7 +61,14 @@ def make_bag(path: Path, steps: int = 10_000, ticks_per_step: int = 115) -> int:
             "/walker/mid_stance",
             ns,
             serialize_message(
-                MidStance(step=k, time=t_mid, theta_dot=td, theta_dot_true=td, phi=0.3, phi_dot=0.1)
+                MidStance(
+                    step=k,
+                    time_dimensionless=t_mid,
+                    theta_dot=td,
+                    theta_dot_true=td,
+                    phi=0.3,
+                    phi_dot=0.1,
+                )
             ),
         )
         w.write(
@@ -90,7 +97,7 @@ def make_bag(path: Path, steps: int = 10_000, ticks_per_step: int = 115) -> int:
             serialize_message(
                 FootStrike(
                     step=k,
-                    time=t_mid + 0.99 * step_time,
+                    time_dimensionless=t_mid + 0.99 * step_time,
                     phi_before=phi,
                     phi_before_true=phi,
                     min_foot_clearance=0.001,

@@ -23,11 +23,13 @@ from walker_msgs.msg import HipTorque
 
 from walker_ros import cdr
 from walker_ros.core.dynamics.state import WalkerState
-from walker_ros.core.sim.sensors import SiJoints
+from walker_ros.core.sim.sensors import DEFAULT_FOOT_MASS_KG, SiJoints
 from walker_ros.ros import qos
 from walker_ros.ros.convert import JOINT_STATE_CDR, joint_state_bytes
 
-SI = SiJoints.of_robot(1.0, 9.81)  # the sim's conversion to SI (rad/s, N m), as in the stack
+SI = SiJoints.of_robot(
+    1.0, 9.81, DEFAULT_FOOT_MASS_KG
+)  # the sim's conversion to SI (rad/s, N m), as in the stack
 
 
 def _executor(kind: str):

@@ -4,7 +4,7 @@
 # and stance-leg angle to gravity as the FootStrike that follows, and the stance-leg rate.
 std_msgs/Header header
 uint32 step
-float64 time                         # sim time, dimensionless
+float64 time_dimensionless          # sim time in units of sqrt(l/g) (the header stamp: the same in s)
 float64 phi_before                   # measured inter-leg angle (rad, < 0)
 float64 stance_angle_to_gravity      # measured stance-leg angle to gravity (rad)
 float64 theta_dot_before             # measured stance-leg rate theta'- (dimensionless)

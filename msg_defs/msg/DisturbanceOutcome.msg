@@ -11,4 +11,4 @@ string reason                  # why refused or dropped ('' otherwise)
 float64 impulse                # as requested (M sqrt(g l))
 bool at_step                   # requested at a mid-stance (true) or on arrival (false)
 uint32 step                    # mid-stance it is applied at; on arrival: the step it fell in
-float64 time                   # sim time, dimensionless (units of sqrt(l/g))
+float64 time_dimensionless    # sim time in units of sqrt(l/g) (the header stamp: the same in s)

@@ -2,7 +2,7 @@
 # and the stance leg's angle to gravity, just before the strike (with the sim's sensor noise).
 std_msgs/Header header
 uint32 step
-float64 time                         # sim time, dimensionless
+float64 time_dimensionless          # sim time in units of sqrt(l/g) (the header stamp: the same in s)
 float64 phi_before                   # measured inter-leg angle just before the strike (rad, < 0)
 float64 stance_angle_to_gravity      # measured stance leg angle to gravity before it (rad)
 float64 theta_dot_before             # stance velocity before and after (dimensionless)

@@ -6,4 +6,4 @@ std_msgs/Header header
 uint64 tick                    # the joint-state tick this answers
 int32 step                     # step whose swing plan produced it (-1: no plan yet)
 bool swing_active              # false once the strike of `step` was seen (torque 0 until next plan)
-float64 effort                 # dimensionless hip torque (tau of paper eq. 4)
+float64 effort                 # hip torque in N m: tau of paper eq. 4 x m g l (foot_mass_kg, leg_length_m, gravity_m_s2)

@@ -3,7 +3,7 @@
 std_msgs/Header header        # stamp: sim time of the event (physical seconds)
 uint32 step                   # k, 0 for the first mid-stance
 uint64 tick                   # control tick during which the event happened
-float64 time                  # sim time, dimensionless (units of sqrt(l/g)), full precision
+float64 time_dimensionless   # sim time in units of sqrt(l/g), full precision (the header stamp: the same in s)
 float64 theta_dot             # measured stance velocity theta'_k (dimensionless, < 0 forward)
 float64 phi                   # measured inter-leg angle at mid-stance (rad)
 float64 phi_dot               # measured inter-leg angular velocity (dimensionless)

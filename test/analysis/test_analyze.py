@@ -139,13 +139,14 @@ def test_figures_and_report_have_content(runs):
 
 
 def test_report_gives_the_hip_actuator_in_physical_units(runs):
-    """For the stated robot (l = 1 m, M = 10 kg, m = 0.01 M, g = 9.81) one torque unit of eq. 4
-    is m g l = 0.981 N m; each step's peak torque is the largest |tau| of walker_sim's ticks.csv
-    between its mid-stance and the next, its hip work steps.csv's times m g l."""
+    """For the run's robot (the defaults: l = 1 m, m = 0.01 kg = 0.01 M, g = 9.81) one torque
+    unit of eq. 4 is m g l = 0.0981 N m; each step's peak torque is the largest |tau| of
+    walker_sim's ticks.csv between its mid-stance and the next, its hip work steps.csv's times
+    m g l."""
     out = runs / "a_units"
     analyze(runs / "sim", out, "--no-gif")
     report = (out / "report.md").read_text()
-    assert "0.981 N m" in report
+    assert "0.0981 N m" in report
     table = [
         line.strip("|").split("|")
         for line in report.splitlines()
@@ -154,12 +155,12 @@ def test_report_gives_the_hip_actuator_in_physical_units(runs):
     ticks = np.loadtxt(runs / "sim" / "ticks.csv", delimiter=",", skiprows=1)
     steps = rows(runs / "sim")
     assert len(table) == STEPS
-    unit = 0.1 * 9.81
+    unit = 0.01 * 9.81
     for cells, a, b in zip(table, steps, steps[1:], strict=False):
         k, peak, _power, work, work_positive = (float(c) for c in cells)
-        assert work_positive == pytest.approx(float(a["hip_work_positive"]) * unit, abs=1e-4)
+        assert work_positive == pytest.approx(float(a["hip_work_positive"]) * unit, rel=1e-5)
         assert k == int(a["step"])
         sel = (ticks[:, 1] >= float(a["time"])) & (ticks[:, 1] < float(b["time"]))
-        assert peak == pytest.approx(np.abs(ticks[sel, 6]).max() * unit, abs=1e-3)
-        assert work == pytest.approx(float(a["hip_work"]) * unit, abs=1e-4)
-    assert max(float(c[1]) for c in table) > 1.0  # a real torque, not zeros
+        assert peak == pytest.approx(np.abs(ticks[sel, 6]).max() * unit, rel=1e-5)
+        assert work == pytest.approx(float(a["hip_work"]) * unit, rel=1e-5)
+    assert max(float(c[1]) for c in table) > 0.1  # a real torque, not zeros

@@ -53,7 +53,11 @@ def test_an_alias_bomb_attached_to_a_bag_is_refused_with_a_warning(tmp_path):
     w.add_topic("/walker/mid_stance", "walker_msgs/msg/MidStance", [qos_dict("reliable", "x", 1)])
     w.add_attachment("scenario.yaml", "application/yaml", bomb, 1)
     for k in range(3):
-        w.write("/walker/mid_stance", k + 1, serialize_message(MidStance(step=k, time=float(k))))
+        w.write(
+            "/walker/mid_stance",
+            k + 1,
+            serialize_message(MidStance(step=k, time_dimensionless=float(k))),
+        )
     w.close()
     run = load_run(tmp_path / "bag")
     assert [r.step for r in run.rows] == [0, 1, 2] and run.scenario is None

@@ -233,8 +233,9 @@ def test_a_strangers_hip_torques_never_reach_the_simulator(tmp_path):
     assert sent[0] > 50
     msgs = read_topics(stack.bag)
     assert rejected_by(msgs, "sim").get(qos.HIP_TORQUE, 0) >= 50
-    # no joint state ever carried the forged effort (0.5 x m g l N m) as the torque applied
-    si_effort = 0.5 * 0.01 * 9.81 * 1.0
+    # no joint state ever carried the forged effort (0.5 N m, as HipTorque's effort is SI) as the
+    # torque applied
+    si_effort = 0.5
     assert all(
         abs(js.effort[-1] - si_effort) > 1e-9
         for js in msgs["/walker/joint_states"]

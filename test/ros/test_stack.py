@@ -116,9 +116,16 @@ def test_stack_gives_walker_sim_numbers_and_runs_repeat_exactly(two_runs, tmp_pa
         assert abs(s - float(row["phi_strike"])) <= 1e-9
     # A second stack run is identical, message for message, in everything that is computed.
     for topic, fields in {
-        "/walker/mid_stance": ("step", "time", "theta_dot", "phi", "phi_dot", "impulse_applied"),
+        "/walker/mid_stance": (
+            "step",
+            "time_dimensionless",
+            "theta_dot",
+            "phi",
+            "phi_dot",
+            "impulse_applied",
+        ),
         "/walker/step_command": ("step", "phi_strike", "push_off", "v_next_predicted"),
-        "/walker/foot_strike": ("step", "time", "phi_before", "theta_dot_after"),
+        "/walker/foot_strike": ("step", "time_dimensionless", "phi_before", "theta_dot_after"),
         "/walker/slope_estimate": ("step", "slope", "variance"),
     }.items():
         a = [tuple(getattr(m, f) for f in fields) for m in runs[0][topic]]
@@ -317,8 +324,8 @@ def test_a_graph_started_node_by_node_walks_the_launchers_walk(
         assert "ready" in procs[name].output()
     by_hand, launcher = read_topics(bag), read_topics(two_runs[0][0])
     for topic, fields in {
-        "/walker/mid_stance": ("step", "time", "theta_dot_true", "theta_dot"),
-        "/walker/foot_strike": ("step", "time", "phi_before_true", "theta_dot_after"),
+        "/walker/mid_stance": ("step", "time_dimensionless", "theta_dot_true", "theta_dot"),
+        "/walker/foot_strike": ("step", "time_dimensionless", "phi_before_true", "theta_dot_after"),
         "/walker/step_command": ("step", "phi_strike", "push_off", "theta_dot_ref"),
         "/walker/slope_estimate": ("step", "slope"),
     }.items():

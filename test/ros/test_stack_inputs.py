@@ -109,7 +109,7 @@ def test_every_push_and_a_lambda_change_are_in_the_bag_and_the_analysis(tmp_path
     assert float(by_step[k_now]["impulse"]) == pytest.approx(0.004)
     t_now = float(by_step[k_now]["impulse_time"])
     assert float(by_step[k_now]["time"]) < t_now < float(by_step[k_now + 1]["time"])
-    assert t_now == pytest.approx(now.time, abs=0)
+    assert t_now == pytest.approx(now.time_dimensionless, abs=0)
     pushed = {k for k, r in by_step.items() if float(r["impulse"]) != 0.0}
     assert pushed == {at, k_now}
     table = list(csv.DictReader((tmp_path / "analysis" / "disturbances.csv").open()))

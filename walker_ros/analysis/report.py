@@ -11,29 +11,37 @@ from pathlib import Path
 from walker_ros.analysis import plots
 from walker_ros.analysis.run_data import DISTURBANCE_COLUMNS, RunData
 from walker_ros.analysis.sim_output import write_run
-from walker_ros.core.sim.closed_loop import RunResult
+from walker_ros.core.sim.closed_loop import LoopConfig, RunResult, robot_of
 
-#: The robot the physical-unit numbers of the report are for: the model's dimensionless torque
-#: is in m g l (eq. 4, m the foot mass), time in sqrt(l / g), push-off work in M g l.
-ROBOT_LEG_LENGTH_M = 1.0
-ROBOT_HIP_MASS_KG = 10.0
-ROBOT_GRAVITY_M_S2 = 9.81
+
+def robot(run: RunData) -> dict:
+    """The robot the report's physical numbers are for: the run's own (``robot_of``, from the
+    bag's sim parameters or walker_sim's configuration), the defaults for a summary without them.
+    The model's torque is in m g l (eq. 4, m the foot mass), time in sqrt(l / g), push-off work
+    in M g l with the hip mass M = m / foot_mass_ratio."""
+    default = LoopConfig()
+    r = {**robot_of(default), "foot_mass_ratio": default.foot_mass_ratio}
+    for key in r:
+        v = run.summary.get(key)
+        if isinstance(v, (int, float)) and math.isfinite(v) and v > 0:
+            r[key] = float(v)
+    r["hip_mass_kg"] = r["foot_mass_kg"] / r["foot_mass_ratio"]
+    return r
 
 
 def actuator_table(run: RunData) -> tuple[dict, list[dict]]:
-    """Hip torque and power in physical units for the stated robot (foot mass = the run's
-    foot_mass_ratio x the hip mass): the units, and per step its peak |torque| and peak |power|
+    """Hip torque and power in physical units for the run's robot (``robot``; the torque in N m
+    is the joint state's hip effort): the units, and per step its peak |torque| and peak |power|
     over the control ticks from its mid-stance to the next (power -tau phi' at each tick start)
     and its hip work."""
-    ratio = float(run.summary.get("foot_mass_ratio", 0.01))
-    m = ratio * ROBOT_HIP_MASS_KG
-    leg, g = ROBOT_LEG_LENGTH_M, ROBOT_GRAVITY_M_S2
+    rb = robot(run)
+    m, leg, g = rb["foot_mass_kg"], rb["leg_length_m"], rb["gravity_m_s2"]
     units = {
-        "foot_mass_kg": m,
+        **rb,
         "torque_N_m": m * g * leg,  # one unit of tau
         "power_W": m * g * leg * math.sqrt(g / leg),  # one unit of tau phi'
         "work_J": m * g * leg,
-        "push_off_work_J": ROBOT_HIP_MASS_KG * g * leg,
+        "push_off_work_J": rb["hip_mass_kg"] * g * leg,
     }
     rows: list[dict] = []
     ticks = run.ticks
@@ -228,9 +236,10 @@ def write_report(run: RunData, out: Path, files: dict[str, Path], segments: list
         lines += [
             "",
             f"Hip actuator in physical units, for a robot with leg length "
-            f"{ROBOT_LEG_LENGTH_M:g} m, hip mass {ROBOT_HIP_MASS_KG:g} kg, foot mass "
-            f"{units['foot_mass_kg']:g} kg (m/M = {s.get('foot_mass_ratio', 0.01):g}), "
-            f"g = {ROBOT_GRAVITY_M_S2:g} m/s^2: one unit of the model's torque (eq. 4, m g l) is "
+            f"{units['leg_length_m']:g} m, hip mass {units['hip_mass_kg']:g} kg, foot mass "
+            f"{units['foot_mass_kg']:g} kg (m/M = {units['foot_mass_ratio']:g}), "
+            f"g = {units['gravity_m_s2']:g} m/s^2 (the run's foot_mass_kg, leg_length_m and "
+            "gravity_m_s2): one unit of the model's torque (eq. 4, m g l) is "
             f"{units['torque_N_m']:.4g} N m, of hip power {units['power_W']:.4g} W, of hip work "
             f"{units['work_J']:.4g} J (push-off work: M g l = {units['push_off_work_J']:.4g} J). "
             f"Peak hip torque of the run: {peak['peak_torque_N_m']:.3g} N m (step "
@@ -244,8 +253,8 @@ def write_report(run: RunData, out: Path, files: dict[str, Path], segments: list
         ]
         for r in per_step:
             lines.append(
-                f"| {r['step']} | {r['peak_torque_N_m']:.3f} | {r['peak_power_W']:.3f} | "
-                f"{r['hip_work_J']:.4f} | {r['hip_work_positive_J']:.4f} |"
+                f"| {r['step']} | {r['peak_torque_N_m']:.6g} | {r['peak_power_W']:.6g} | "
+                f"{r['hip_work_J']:.6g} | {r['hip_work_positive_J']:.6g} |"
             )
     lines.append("")
     for key, title in [

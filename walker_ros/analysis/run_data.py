@@ -26,7 +26,13 @@ from walker_ros.core.control.dclf import lyapunov
 from walker_ros.core.dynamics.energy import push_off_work
 from walker_ros.core.dynamics.kinematics import allowed_dip, is_trip, least_valley_dip
 from walker_ros.core.gait.step_map import step_length
-from walker_ros.core.sim.closed_loop import CSV_COLUMNS, LoopConfig, StepRecord, summarize
+from walker_ros.core.sim.closed_loop import (
+    CSV_COLUMNS,
+    LoopConfig,
+    StepRecord,
+    robot_of,
+    summarize,
+)
 from walker_ros.core.sim.scenario import (
     Scenario,
     ScenarioError,
@@ -276,24 +282,31 @@ def _load_bag(path: Path, progress: Callable[[str], None] | None) -> RunData:
     rate = float(sim_p.get("control_rate_hz", 200.0))  # type: ignore[arg-type]
     lam = float(dclf_p.get("lambda", scn.lambda_ if scn else math.nan))  # type: ignore[arg-type]
     rows = rows_from_messages(by_topic)
-    si = SiJoints.of_robot(
-        float(sim_p.get("leg_length_m", 1.0)),  # type: ignore[arg-type]
-        float(sim_p.get("gravity_m_s2", 9.81)),  # type: ignore[arg-type]
-        float(sim_p.get("foot_mass_kg", 0.01)),  # type: ignore[arg-type]
+    # the robot of the run: the sim's parameters (the node's defaults where the bag has none)
+    default = LoopConfig()
+    cfg = LoopConfig(
+        control_rate_hz=rate,
+        leg_length_m=float(sim_p.get("leg_length_m", default.leg_length_m)),  # type: ignore[arg-type]
+        gravity_m_s2=float(sim_p.get("gravity_m_s2", default.gravity_m_s2)),  # type: ignore[arg-type]
+        foot_mass_kg=float(sim_p.get("foot_mass_kg", default.foot_mass_kg)),  # type: ignore[arg-type]
     )
+    si = SiJoints.of_robot(cfg.leg_length_m, cfg.gravity_m_s2, cfg.foot_mass_kg)
     ticks = _ticks_from_joint_states(js_rows, rate, si)
     hip_work_parts_unknown(rows)
     changes = _lambda_per_step(rows, lambda_log, lam, warnings)
     fell = any(r.fell for r in rows)
     reason = next((r.fall_reason for r in rows if r.fell), "")
-    cfg = LoopConfig(control_rate_hz=rate)
     if scn is not None:
         summary = summarize(scn, rows, fell, reason, cfg)
         summary["lambda"] = lam
         if changes:
             summary["lambda_changes"] = changes
     else:
-        summary = {"steps_walked": sum(1 for r in rows if not math.isnan(r.step_length))}
+        summary = {
+            "steps_walked": sum(1 for r in rows if not math.isnan(r.step_length)),
+            "foot_mass_ratio": cfg.foot_mass_ratio,
+            **robot_of(cfg),
+        }
     if recording_gaps:
         summary["ticks_lost_in_recording"] = gap_summary(recording_gaps)
     if any(r.late_ticks for r in rows):
@@ -301,7 +314,7 @@ def _load_bag(path: Path, progress: Callable[[str], None] | None) -> RunData:
         summary["late_ticks_per_step"] = {r.step: r.late_ticks for r in rows if r.late_ticks}
     disturbances = [
         DisturbanceRecord(
-            int(m.request_id), m.status, m.reason, m.impulse, bool(m.at_step), m.step, m.time
+            int(m.request_id), m.status, m.reason, m.impulse, bool(m.at_step), m.step, _time(m)
         )
         for m in by_topic["/walker/disturbance_outcome"]
     ]
@@ -361,6 +374,13 @@ def hip_work_parts_unknown(rows: list[StepRecord]) -> None:
     for r in rows:
         r.hip_work_abs = r.hip_work
         r.hip_work_positive = r.hip_work_negative = math.nan
+
+
+def _time(m) -> float:
+    """An event's dimensionless sim time: ``time_dimensionless`` (``time`` in bags recorded
+    before the field was named with its unit)."""
+    t = getattr(m, "time_dimensionless", None)
+    return float(m.time if t is None else t)
 
 
 def _joint_state_row(data: bytes) -> tuple | None:
@@ -426,7 +446,7 @@ def rows_from_messages(t: dict[str, list]) -> list[StepRecord]:
         td_ref = ref.theta_dot_ref if ref is not None else math.nan
         row = StepRecord(
             step=k,
-            time=mid.time,
+            time=_time(mid),
             slope_true=terrain.get(k, math.nan),
             slope_est=est.slope if est is not None else math.nan,
             theta_dot_mid=mid.theta_dot_true,
@@ -435,11 +455,11 @@ def rows_from_messages(t: dict[str, list]) -> list[StepRecord]:
             mode=ref.mode if ref is not None else "",
             regime=ref.regime if ref is not None else "",
             impulse=mid.impulse_applied,
-            impulse_time=mid.time if mid.impulse_applied else math.nan,
+            impulse_time=_time(mid) if mid.impulse_applied else math.nan,
         )
         for o in on_arrival.get(k, []):
             row.impulse += o.impulse
-            row.impulse_time = o.time
+            row.impulse_time = _time(o)
         if rows:
             rows[-1].hip_work = mid.hip_work_last_step
             rows[-1].late_ticks = int(getattr(mid, "late_ticks", 0))  # absent in older bags
@@ -463,7 +483,7 @@ def rows_from_messages(t: dict[str, list]) -> list[StepRecord]:
             row.unavoidable_dip = least_valley_dip(row.vertex_rad)
             row.allowed_dip = allowed_dip(row.vertex_rad)
             row.trip = is_trip(row.min_foot_height, row.vertex_rad)
-            row.strike_time = s.time
+            row.strike_time = _time(s)
         if k in falls:
             row.fell, row.fall_reason = True, falls[k].reason
         rows.append(row)

@@ -1,15 +1,16 @@
 """walker_bag: look at and recover walker bags (rosbag2 directories with one MCAP file).
 
 walker_bag info BAG               topics, types and counts; every CRC checked; what is damaged or
-                                  cut short and what it held; metadata.yaml's counts checked
+                                  cut short and what it held; metadata.yaml's counts checked; each
+                                  node's per-step topics against the mid-stances (a step missing)
 walker_bag repair BAG [--out DIR] write what the bag still holds (every chunk whose CRC checks)
                                   into a new bag, BAG.repaired (or DIR), and report what was kept
                                   and lost per topic; the original is never changed
 
 Exit status: 0 the bag is whole (info) / nothing was lost (repair); 5 it is damaged, cut short,
-disagrees with its metadata.yaml or holds gap records - ticks the recorder never received - (info)
-/ the recovered bag was written but messages were lost (repair); 6 a recorder is still writing it;
-2 not a bag, or the output exists; 1 a crash.
+disagrees with its metadata.yaml, lacks a node's output for a step or holds gap records - ticks
+the recorder never received - (info) / the recovered bag was written but messages were lost
+(repair); 6 a recorder is still writing it; 2 not a bag, or the output exists; 1 a crash.
 """
 
 from __future__ import annotations
@@ -29,15 +30,35 @@ def _when(span, t0: int | None) -> str:
     return f", log time {a:+.3f} s to {b:+.3f} s"
 
 
+def _coverage_problems(res, per_step: list) -> list[str]:
+    """``coverage.coverage_problems`` of the per-step messages read (their ``step`` fields)."""
+    from walker_ros.bag import coverage
+    from walker_ros.bag.reader import Decoders
+
+    dec = Decoders(res)
+    steps: dict[str, set[int]] = {}
+    fell: set[int] = set()
+    undecodable: dict[str, int] = {}
+    for ch, data in per_step:
+        try:
+            step = int(dec.decode(ch, data).step)
+        except Exception:  # not this type's bytes, or no schema: does not cover any step
+            undecodable[ch.topic] = undecodable.get(ch.topic, 0) + 1
+            continue
+        (fell if ch.topic == coverage.FALL else steps.setdefault(ch.topic, set())).add(step)
+    problems = [f"{n} message(s) on {t} cannot be decoded" for t, n in sorted(undecodable.items())]
+    return problems + coverage.coverage_problems(steps, coverage.nodes_in(res.metadata), fell)
+
+
 def info(bag: Path) -> int:
+    from walker_ros.bag import coverage
     from walker_ros.bag.lock import lock_state
     from walker_ros.bag.metadata import claimed_counts, count_problems, read_metadata
     from walker_ros.bag.reader import ScanResult, scan
 
     state = lock_state(bag)
     res = ScanResult()
-    for _ in scan(bag, res):
-        pass
+    per_step = [(ch, msg.data) for ch, msg in scan(bag, res) if ch.topic in coverage.TOPICS]
     if not res.is_mcap:
         print(f"walker_bag: {bag}: {res.problem}", file=sys.stderr)
         return exit_codes.BAD_INPUT
@@ -54,6 +75,8 @@ def info(bag: Path) -> int:
             problems.extend(
                 count_problems(claimed_counts(meta), {t: s.count for t, s in kept.items()})
             )
+    if not state.held:
+        problems.extend(_coverage_problems(res, per_step))
     from walker_ros.bag.gaps import gaps_in
 
     recording_gaps = gaps_in(res.metadata)  # ticks the recorder never received

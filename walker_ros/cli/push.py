@@ -160,7 +160,7 @@ def main(argv: list[str] | None = None) -> int:
         if ans.status == DisturbanceOutcome.APPLIED:
             print(
                 f"walker_push: impulse {args.impulse:+g} applied ({when}) during step {ans.step}, "
-                f"sim time {ans.time:.6f} (dimensionless)"
+                f"sim time {ans.time_dimensionless:.6f} (dimensionless)"
             )
         else:
             print(f"walker_push: impulse {args.impulse:+g} {ans.status} at step {ans.step}")

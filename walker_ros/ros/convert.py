@@ -3,8 +3,9 @@
 The core is dimensionless (time in units of sqrt(l/g)); ``/clock`` and header stamps are physical
 seconds. Tick N has the exact stamp N / rate, so the tick index survives the round trip through a
 ``sensor_msgs/JointState`` stamp. The standard messages are SI (REP 103): a joint state's rates are
-rad/s and its efforts N m (``core.sim.sensors.SiJoints``); the ``walker_msgs`` messages keep the
-core's dimensionless values.
+rad/s and its efforts N m (``core.sim.sensors.SiJoints``); so is ``walker_msgs/HipTorque``'s
+effort. The other ``walker_msgs`` carry the core's dimensionless values, each field's unit in its
+comment, and a time beside a header stamp is named ``time_dimensionless``.
 """
 
 from __future__ import annotations
@@ -38,7 +39,7 @@ class TimeScale:
     def from_params(cls, p: dict) -> TimeScale:
         return cls(p["control_rate_hz"], p["leg_length_m"], p["gravity_m_s2"])
 
-    def joints(self, foot_mass_kg: float = 1.0) -> SiJoints:
+    def joints(self, foot_mass_kg: float) -> SiJoints:
         """The SI conversion of joint states for this robot (the same factors everywhere)."""
         return SiJoints.of_robot(self.leg_length_m, self.gravity_m_s2, foot_mass_kg)
 
@@ -140,12 +141,25 @@ def step_command_problem(msg, p: dict) -> str | None:
 
 
 # -- the simulator's events as walker_msgs ----------------------------------------------------
+def event_msg(ts: TimeScale, cls, time_dimensionless: float, **fields):
+    """A ``walker_msgs`` event of type ``cls`` at sim time ``time_dimensionless``, the one place
+    its time is written: the header stamp (the same time in s, to the ns) and, in every event
+    but Terrain, the field ``time_dimensionless`` (full precision)."""
+    if "time_dimensionless" in cls.get_fields_and_field_types():
+        fields["time_dimensionless"] = time_dimensionless
+    msg = cls(**fields)
+    msg.header.stamp = ts.stamp(time_dimensionless)
+    return msg
+
+
 def mid_stance_msg(ts: TimeScale, out: MidStanceOut) -> MidStance:
     ev, m = out.report.event, out.report.measured
-    msg = MidStance(
+    return event_msg(
+        ts,
+        MidStance,
+        ev.time,
         step=ev.step,
         tick=out.next_tick,
-        time=ev.time,
         theta_dot=m.theta_dot,
         phi=m.phi,
         phi_dot=m.phi_dot,
@@ -154,21 +168,19 @@ def mid_stance_msg(ts: TimeScale, out: MidStanceOut) -> MidStance:
         hip_work_last_step=out.hip_work_last_step,
         late_ticks=out.late_ticks_last_step,
     )
-    msg.header.stamp = ts.stamp(ev.time)
-    return msg
 
 
 def terrain_msg(ts: TimeScale, ev: MidStanceEvent) -> Terrain:
-    msg = Terrain(step=ev.step, slope=ev.slope_rad)
-    msg.header.stamp = ts.stamp(ev.time)
-    return msg
+    return event_msg(ts, Terrain, ev.time, step=ev.step, slope=ev.slope_rad)
 
 
 def foot_strike_msg(ts: TimeScale, rep: StrikeReport) -> FootStrike:
     ev = rep.event
-    msg = FootStrike(
+    return event_msg(
+        ts,
+        FootStrike,
+        ev.time,
         step=ev.step,
-        time=ev.time,
         phi_before=rep.phi_measured,
         stance_angle_to_gravity=rep.stance_angle_to_gravity_measured,
         theta_dot_before=ev.before.theta_dot,
@@ -180,46 +192,44 @@ def foot_strike_msg(ts: TimeScale, rep: StrikeReport) -> FootStrike:
         min_foot_height=ev.min_foot_height,
         vertex_rad=ev.vertex_rad,
     )
-    msg.header.stamp = ts.stamp(ev.time)
-    return msg
 
 
 def contact_msg(ts: TimeScale, rep: ContactReport) -> Contact:
     ev = rep.event
-    msg = Contact(
+    return event_msg(
+        ts,
+        Contact,
+        ev.time,
         step=ev.step,
-        time=ev.time,
         phi_before=rep.phi_measured,
         stance_angle_to_gravity=rep.stance_angle_to_gravity_measured,
         theta_dot_before=rep.theta_dot_measured,
         push_off_planned=ev.push_off,
         phi_before_true=ev.before.phi,
     )
-    msg.header.stamp = ts.stamp(ev.time)
-    return msg
 
 
 def fall_msg(ts: TimeScale, ev: FallEvent) -> Fall:
-    msg = Fall(
+    return event_msg(
+        ts,
+        Fall,
+        ev.time,
         step=ev.step,
-        time=ev.time,
         reason=ev.reason.value,
         theta=ev.state.theta,
         theta_dot=ev.state.theta_dot,
     )
-    msg.header.stamp = ts.stamp(ev.time)
-    return msg
 
 
 def disturbance_outcome_msg(ts: TimeScale, out: CoreOutcome) -> DisturbanceOutcome:
-    msg = DisturbanceOutcome(
+    return event_msg(
+        ts,
+        DisturbanceOutcome,
+        out.time,
         request_id=out.request_id,
         status=out.status,
         reason=out.reason,
         impulse=out.impulse,
         at_step=out.at_step,
         step=max(out.step, 0),
-        time=out.time,
     )
-    msg.header.stamp = ts.stamp(out.time)
-    return msg

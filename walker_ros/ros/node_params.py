@@ -8,7 +8,14 @@ from __future__ import annotations
 from walker_ros.core.control.gait_supervisor import REFERENCE_MODES
 from walker_ros.core.sim.scenario import MAX_STEPS
 from walker_ros.ros import qos
-from walker_ros.ros.params import SCENARIO, SENSOR_NOISE, STEP_LIMITS, TIME_SCALE, ParamSpec
+from walker_ros.ros.params import (
+    FOOT_MASS,
+    SCENARIO,
+    SENSOR_NOISE,
+    STEP_LIMITS,
+    TIME_SCALE,
+    ParamSpec,
+)
 
 #: sim_node
 SIM = (
@@ -43,16 +50,13 @@ SIM = (
         (0, 99),
     ),
     *TIME_SCALE,
-    ParamSpec(
-        "foot_mass_kg",
-        0.01,
-        "swing-foot mass m: the joint state's hip effort in N m is the torque tau x m g l",
-        (1e-6, 1e6),
-    ),
+    FOOT_MASS,
     SENSOR_NOISE,
     ParamSpec("seed", 0, "seed of the sensor noise", (0, 2**31 - 1)),
     *STEP_LIMITS,
-    ParamSpec("max_hip_torque", 100.0, "largest |hip torque| accepted", (0.0, 1e6)),
+    ParamSpec(
+        "max_hip_torque", 100.0, "largest |hip torque| accepted, in units of m g l", (0.0, 1e6)
+    ),
     ParamSpec(
         "max_impulse",
         0.5,
@@ -115,7 +119,9 @@ SIM = (
 
 #: swing_controller_node
 SWING_CONTROLLER = (
-    ParamSpec("torque_limit", 50.0, "largest |hip torque| commanded", (1e-3, 1e6)),
+    ParamSpec(
+        "torque_limit", 50.0, "largest |hip torque| commanded, in units of m g l", (1e-3, 1e6)
+    ),
     ParamSpec(
         "correction_horizon",
         0.2,  # = swing_control.DEFAULT_CORRECTION_HORIZON (that module loads numba)
@@ -134,6 +140,7 @@ SWING_CONTROLLER = (
         choices=("clearance", "cubic"),
     ),
     *TIME_SCALE,
+    FOOT_MASS,
     *STEP_LIMITS,
 )
 

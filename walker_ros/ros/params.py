@@ -25,6 +25,8 @@ from rcl_interfaces.msg import (
     ParameterType,
 )
 
+from walker_ros.core.sim.sensors import DEFAULT_FOOT_MASS_KG
+
 
 class ConfigError(ValueError):
     """A node's configuration cannot be used; the message says which parameter and why."""
@@ -283,6 +285,13 @@ LEG_LENGTH = ParamSpec(
 )
 GRAVITY = ParamSpec(
     "gravity_m_s2", 9.81, "gravity g: sets the time scale sqrt(l/g)", (0.01, 1000.0)
+)
+FOOT_MASS = ParamSpec(
+    "foot_mass_kg",
+    DEFAULT_FOOT_MASS_KG,
+    "swing-foot mass m: hip torques in N m (walker_msgs/HipTorque, the joint state's effort) "
+    "are the model's torque tau x m g l (the same value for sim_node and swing_controller)",
+    (1e-6, 1e6),
 )
 SENSOR_NOISE = ParamSpec(
     "sensor_noise_std_rad", 0.0, "std of joint-angle noise (velocity noise is 10x)", (0.0, 0.1)

@@ -382,9 +382,9 @@ class SimNode(WalkerNode):
     def on_torque(self, msg: HipTorque) -> None:
         self.torque_answer(msg.tick, msg.step, msg.swing_active, msg.effort)
 
-    def torque_answer(self, tick: int, step: int, swing_active: bool, effort: float) -> None:
-        try:
-            self.proto.torque_answer(tick, step, swing_active, effort)
+    def torque_answer(self, tick: int, step: int, swing_active: bool, effort_n_m: float) -> None:
+        try:  # the protocol takes the model's torque (m g l), as walker_sim's (SiJoints.as_applied)
+            self.proto.torque_answer(tick, step, swing_active, self.si.torque_from_si(effort_n_m))
         except Rejected as exc:
             self.reject(qos.HIP_TORQUE, str(exc))
 

@@ -46,7 +46,8 @@ class SwingControllerNode(WalkerNode):
         check_step_limits(p)
         self.ts = TimeScale.from_params(p)
         self.dt = self.ts.tick_dt
-        self.si = self.ts.joints()  # joint states arrive in SI; the rates are read back here
+        # joint states arrive in SI and are read back here; the torque leaves in N m
+        self.si = self.ts.joints(p["foot_mass_kg"])
         self.swing = SwingController(
             SwingControlParams(
                 torque_limit=p["torque_limit"],
@@ -80,7 +81,9 @@ class SwingControllerNode(WalkerNode):
         self.plan_ready(self.put_step(self.join, "command", msg.step, msg, qos.STEP_COMMAND))
 
     def on_mid(self, msg: MidStance) -> None:
-        if not all(math.isfinite(v) for v in (msg.time, msg.phi, msg.phi_dot, msg.theta_dot)):
+        if not all(
+            math.isfinite(v) for v in (msg.time_dimensionless, msg.phi, msg.phi_dot, msg.theta_dot)
+        ):
             self.reject(qos.MID_STANCE, "non-finite fields")
             return
         self.plan_ready(self.put_step(self.join, "mid", msg.step, msg, qos.MID_STANCE))
@@ -90,7 +93,13 @@ class SwingControllerNode(WalkerNode):
             cmd: StepCommand = inputs["command"]
             mid: MidStance = inputs["mid"]
             self.swing.plan_step(
-                k, cmd.phi_strike, cmd.theta_dot_mid, cmd.slope_est, mid.time, mid.phi, mid.phi_dot
+                k,
+                cmd.phi_strike,
+                cmd.theta_dot_mid,
+                cmd.slope_est,
+                mid.time_dimensionless,
+                mid.phi,
+                mid.phi_dot,
             )
             self.plan_step = k
             self.reanswer()
@@ -100,7 +109,7 @@ class SwingControllerNode(WalkerNode):
         if len(self.struck) > 64:
             self.struck.discard(min(self.struck))
         if msg.step == self.plan_step:
-            self.swing.on_strike(msg.time)
+            self.swing.on_strike(msg.time_dimensionless)
             self.reanswer()
 
     def on_joint_state(self, msg: JointState) -> None:
@@ -149,7 +158,8 @@ class SwingControllerNode(WalkerNode):
             else self.swing.approach_torque(t, self.dt, state)  # clearance: strike to mid-stance
         )
         sec, nsec = divmod(stamp_ns, 1_000_000_000)
-        self.pub.publish(cdr.HIP_TORQUE.pack(sec, nsec, tick, step, active, effort))
+        effort_n_m = self.si.torque_to_si(effort)
+        self.pub.publish(cdr.HIP_TORQUE.pack(sec, nsec, tick, step, active, effort_n_m))
         self.answered = (tick, step, active)
 
 

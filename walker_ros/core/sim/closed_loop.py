@@ -60,7 +60,12 @@ from walker_ros.core.sim.lockstep import (
 )
 from walker_ros.core.sim.runner import ContactReport, SimRunner, StrikeReport
 from walker_ros.core.sim.scenario import Scenario
-from walker_ros.core.sim.sensors import VELOCITY_NOISE_FACTOR, SensorModel, SiJoints
+from walker_ros.core.sim.sensors import (
+    DEFAULT_FOOT_MASS_KG,
+    VELOCITY_NOISE_FACTOR,
+    SensorModel,
+    SiJoints,
+)
 
 STANCE_FIT_GATE_SIGMA = 3.0  # a velocity sample this far from the stance fit: a push
 
@@ -75,6 +80,7 @@ class LoopConfig:
     control_rate_hz: float = 200.0
     leg_length_m: float = 1.0
     gravity_m_s2: float = 9.81
+    foot_mass_kg: float = DEFAULT_FOOT_MASS_KG  # m: the hip torque's unit m g l in N m
     sensor_noise_std_rad: float = 0.0
     seed: int = 0
     foot_mass_ratio: float = 0.01
@@ -211,8 +217,9 @@ def run_scenario(
     supervisor = GaitSupervisor(supervisor_params_for(scn, cfg))
     swing = SwingController(replace(cfg.swing, planner=scn.swing_planner))
     controlled = scn.control != "passive"
-    # the joint state reaches the stack's swing controller in SI units and is read back
-    joints = SiJoints.of_robot(cfg.leg_length_m, cfg.gravity_m_s2)
+    # the joint state reaches the stack's swing controller in SI units and is read back, its
+    # torque reaches the stack's simulator in N m and is converted back (the same rounding here)
+    joints = SiJoints.of_robot(cfg.leg_length_m, cfg.gravity_m_s2, cfg.foot_mass_kg)
     outputs: list[Output] = []
     protocol = SimProtocol(
         SimRunner(sim, sensors, cfg.tick),
@@ -244,6 +251,7 @@ def run_scenario(
                 if noisy:
                     half_stance.add(req.time, measured.theta)
                 tau = swing.torque(req.time, cfg.tick, measured) if controlled else 0.0
+                tau = joints.as_applied(tau)
                 plan_step = swing.plan.step if swing.plan is not None else -1
                 torque = (req.tick, plan_step, swing.active, tau)
                 if on_tick is not None:
@@ -433,6 +441,16 @@ def convergence(rows: list[StepRecord], tol: float) -> dict:
     }
 
 
+def robot_of(cfg: LoopConfig) -> dict:
+    """The robot a run's physical numbers are for (the same values as the stack's parameters
+    foot_mass_kg, leg_length_m and gravity_m_s2): the hip torque's unit is m g l."""
+    return {
+        "foot_mass_kg": cfg.foot_mass_kg,
+        "leg_length_m": cfg.leg_length_m,
+        "gravity_m_s2": cfg.gravity_m_s2,
+    }
+
+
 def summarize(
     scn: Scenario, rows: list[StepRecord], fell: bool, fall_reason: str, cfg: LoopConfig
 ) -> dict:
@@ -468,6 +486,7 @@ def summarize(
         "hip_work_positive": w_hip_pos,
         "hip_work_negative": w_hip_neg,
         "foot_mass_ratio": ratio,
+        **robot_of(cfg),
         # positive mechanical work per weight and distance (the literature's CoT) ...
         "cost_of_transport": cost_of_transport(w_push, w_hip_pos, distance, ratio),
         "cot_positive": cost_of_transport(w_push, w_hip_pos, distance, ratio),

@@ -469,7 +469,7 @@ class SimProtocol:
         """A hip torque for ``tick``, computed with the plan of ``step`` and knowing (or not)
         that its strike happened; raises ``Rejected`` for an unusable value."""
         if not math.isfinite(effort) or abs(effort) > self.p.max_hip_torque:
-            raise Rejected(f"effort {effort} outside +-{self.p.max_hip_torque}")
+            raise Rejected(f"hip torque {effort} (m g l) outside +-{self.p.max_hip_torque}")
         self.latest_torque = (tick, step, swing_active, effort)
         if self.waiting != WAIT_TORQUE or self.req is None:
             return
@@ -688,16 +688,16 @@ class SimProtocol:
         if what == WAIT_TORQUE and self.plan_inputs is not None and self.plan_inputs[0] == step:
             self._make_plan(*self.plan_inputs)
         if what == WAIT_TORQUE and self.rt_plan is not None and self.rt_plan[0] == step:
-            fallback = "goes on the feed-forward of its plan (the step command's push-off kept)"
+            goes_on = "goes on the feed-forward of its plan (the step command's push-off kept)"
             self.feedforward_step = step
             self.tau = self.late_tick_torque(self.req) if self.req is not None else 0.0
         else:
-            fallback = "goes on passive (zero hip torque, no push-off)"
+            goes_on = "goes on passive (zero hip torque, no push-off)"
             self.passive_step = step
             self.tau = 0.0
             self.runner.sim.push_off = 0.0
         msg = (
-            f"{detail} within {limit} s: fallback, step {step} {fallback}; control resumes when "
+            f"{detail} within {limit} s: fallback, step {step} {goes_on}; control resumes when "
             "the controller answers"
         )
         self.degraded.add(what)

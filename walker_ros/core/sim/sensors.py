@@ -56,6 +56,11 @@ class SensorModel:
         )
 
 
+#: The robot's swing-foot mass m (kg): the hip torque's unit m g l in N m. ``sim_node`` and
+#: ``swing_controller_node`` take it as ``foot_mass_kg``, the report reads the run's value.
+DEFAULT_FOOT_MASS_KG = 0.01
+
+
 @dataclass(frozen=True)
 class SiJoints:
     """The joint state in SI units, as ``sensor_msgs/JointState`` carries it (REP 103: rad,
@@ -65,15 +70,14 @@ class SiJoints:
     mass). The simulator publishes ``rad/s = rate * sqrt(g/l)`` and ``N m = tau * m g l``; the
     swing controller divides the rates by the same factor. That round trip is not always exact in
     floating point (a last-bit change), so the in-process loop hands its swing controller the
-    state as read back too (``as_read``): ``walker_sim`` and the stack stay bit-identical."""
+    state as read back too (``as_read``), and its simulator the torque as converted back
+    (``as_applied``): ``walker_sim`` and the stack stay bit-identical."""
 
     rate_per_unit: float  # rad/s per dimensionless rate: sqrt(g / l)
     torque_per_unit: float = 1.0  # N m per dimensionless hip torque: m g l
 
     @classmethod
-    def of_robot(
-        cls, leg_length_m: float, gravity_m_s2: float, foot_mass_kg: float = 1.0
-    ) -> SiJoints:
+    def of_robot(cls, leg_length_m: float, gravity_m_s2: float, foot_mass_kg: float) -> SiJoints:
         return cls(
             math.sqrt(gravity_m_s2 / leg_length_m), foot_mass_kg * gravity_m_s2 * leg_length_m
         )
@@ -89,6 +93,11 @@ class SiJoints:
 
     def torque_from_si(self, effort_n_m: float) -> float:
         return effort_n_m / self.torque_per_unit
+
+    def as_applied(self, tau: float) -> float:
+        """The torque the simulator applies when ``tau`` is sent in N m (``HipTorque.effort``)
+        and divided back by the same factor."""
+        return self.torque_from_si(self.torque_to_si(tau))
 
     def as_read(self, s: WalkerState) -> WalkerState:
         """The state a controller reads back from the SI joint state of ``s``."""
