@@ -54,3 +54,45 @@ def test_marks_come_from_the_impulse_column(tmp_path):
     assert plots.disturbance_steps(run) == [0, 3]
     assert plots.slope_change_steps(run) == []
     assert [w[0] for w in plots.walk_windows(run)] == [0, 1]
+
+
+def test_poses_at_a_few_ticks_are_those_of_every_tick(tmp_path):
+    """The walk figure places only the poses it draws (``tick_poses(at=...)``): the same poses
+    as placing every tick and picking those."""
+    from walker_ros.analysis.geometry import tick_poses
+
+    run = _run(tmp_path, "paper_1_push", 4)
+    pick = [0, 7, 150, len(run.ticks) // 2, len(run.ticks) - 1]
+    every = tick_poses(run)
+    assert tick_poses(run, at=pick) == [every[i] for i in pick]
+
+
+def test_many_bars_and_a_long_tick_curve_draw_the_same_data(monkeypatch):
+    """Over MAX_BAR_PATCHES bars are one collection of the same rectangles as ax.bar's; a tick
+    curve over MAX_TICK_POINTS is the band of its least and largest value per bin: its extremes
+    and its time span are the curve's."""
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    rng = np.random.default_rng(3)
+    x, h = np.arange(400.0), rng.normal(size=400)
+    fig, (a, b) = plt.subplots(2)
+    plots.bars(a, x, h, 0.7, color="C0")
+    b.bar(x, h, width=0.7)
+    mine = [p.vertices[:4] for p in a.collections[0].get_paths()]
+    ref = [r.get_path().transformed(r.get_patch_transform()).vertices[:4] for r in b.patches]
+    assert len(mine) == len(ref) == 400
+    for m, r in zip(mine, ref, strict=True):
+        assert sorted(map(tuple, m.round(12))) == sorted(map(tuple, r.round(12)))
+    plt.close(fig)
+
+    t = np.linspace(0.0, 50.0, 3 * plots.MAX_TICK_POINTS)
+    y = np.sin(t) + 0.01 * rng.normal(size=len(t))
+    y[12345] = 7.0  # one tick's spike must survive
+    fig, ax = plt.subplots()
+    plots.tick_curve(ax, t, y, "C0")
+    band = np.concatenate([p.vertices for p in ax.collections[0].get_paths()])
+    assert band[:, 1].max() == 7.0 and band[:, 1].min() == y.min()
+    assert band[:, 0].min() == t[0] and band[:, 0].max() == t[-1]
+    assert len(band) <= 2 * plots.MAX_TICK_POINTS + 8  # not the 2 x 60,000 of a step curve
+    plt.close(fig)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
 
 import numpy as np
 
@@ -36,14 +37,16 @@ def stance_index(run: RunData) -> np.ndarray:
     return np.searchsorted(strikes, run.ticks.time, side="right")
 
 
-def tick_poses(run: RunData, every: int = 1) -> list[Pose]:
+def tick_poses(run: RunData, every: int = 1, at: Iterable[int] | None = None) -> list[Pose]:
+    """The walker's pose at every ``every``-th tick, or at the ticks ``at`` (indices into
+    ``run.ticks``) only: a figure of a few poses need not place the other hundred thousand."""
     assert run.ticks is not None
     feet = foot_positions(run)
     slopes = stance_slopes(run)
     idx = stance_index(run)
     out = []
     t = run.ticks
-    for i in range(0, len(t), every):
+    for i in range(0, len(t), every) if at is None else at:
         j = min(int(idx[i]), len(feet) - 1)
         s = WalkerState(float(t.theta[i]), float(t.theta_dot[i]), float(t.phi[i]), 0.0)
         out.append(pose(feet[j], s, slopes[min(j, len(slopes) - 1)]))

@@ -27,6 +27,49 @@ from walker_ros.core.dynamics.kinematics import swing_foot_height
 
 #: V_k below this is round-off (|error| < 1e-8, the strike placement's precision): not drawn
 V_FLOOR = 1e-16
+#: more bars than this are drawn as one collection (one artist to draw, check and write, not
+#: a patch per bar: 1,000 steps made 4,000 patches)
+MAX_BAR_PATCHES = 300
+#: a per-tick curve of more ticks than this is drawn as its band from least to largest value
+#: per bin of ticks (every extreme kept; a bin is narrower than a pixel)
+MAX_TICK_POINTS = 20_000
+
+
+def bars(ax, x, height, width: float, color=None, edgecolor="none", lw: float = 0.0) -> None:
+    """``ax.bar(x, height, width)`` from 0; many bars as one ``PolyCollection``."""
+    x, h = np.asarray(x, dtype=float), np.asarray(height, dtype=float)
+    if len(x) <= MAX_BAR_PATCHES:
+        kw: dict = {"facecolor": "none"} if color is None else {"color": color}
+        if edgecolor != "none":
+            kw.update(edgecolor=edgecolor, lw=lw)
+        ax.bar(x, h, width=width, **kw)
+        return
+    from matplotlib.collections import PolyCollection
+
+    ok = np.isfinite(x) & np.isfinite(h)
+    colors = np.asarray(color, dtype=object)[ok] if isinstance(color, list) else color
+    x, h, w = x[ok], h[ok], 0.5 * width
+    verts = np.stack(
+        [np.c_[x - w, 0 * h], np.c_[x - w, h], np.c_[x + w, h], np.c_[x + w, 0 * h]], 1
+    )
+    face = "none" if color is None else (list(colors) if isinstance(color, list) else color)
+    coll = PolyCollection(verts, facecolors=face, edgecolors=edgecolor, linewidths=lw)
+    coll.sticky_edges.y.append(0.0)  # the axis starts at the bars' base, as ax.bar's does
+    ax.add_collection(coll)
+    ax.autoscale_view()
+
+
+def tick_curve(ax, t: np.ndarray, y: np.ndarray, color, lw: float = 0.5) -> None:
+    """``ax.step(t, y, where="post")`` of a per-tick signal held over each tick; more than
+    MAX_TICK_POINTS ticks as the band between the least and largest value of each bin."""
+    if len(t) <= MAX_TICK_POINTS:
+        ax.step(t, y, where="post", lw=lw, color=color)
+        return
+    start = np.linspace(0, len(t), MAX_TICK_POINTS // 2 + 1).astype(int)[:-1]
+    lo, hi = np.minimum.reduceat(y, start), np.maximum.reduceat(y, start)
+    x = np.append(t[start], t[-1])
+    lo, hi = np.append(lo, lo[-1]), np.append(hi, hi[-1])
+    ax.fill_between(x, lo, hi, step="post", color=color, lw=lw, edgecolor=color)
 
 
 def _col(run: RunData, name: str) -> np.ndarray:
@@ -218,7 +261,7 @@ def clearance_figure(run: RunData, out: Path) -> Path:
     a.set_title(f"{run.name.replace('_', ' ')}: {dips} steps dip below the ground", fontsize=8)
     k = _col(run, "step")
     c = np.nan_to_num(_col(run, "min_foot_clearance"))
-    b.bar(k, c, color=[style.C["dip"] if x < 0 else style.C["dclf"] for x in c], width=0.7)
+    bars(b, k, c, 0.7, color=[style.C["dip"] if x < 0 else style.C["dclf"] for x in c])
     b.axhline(0, color="k", lw=0.6)
     b.set_xlabel(style.label("k", "none", "step"))
     b.set_ylabel(r"least $h_\mathrm{foot}$ [$l$]")
@@ -239,13 +282,13 @@ def energy_figure(run: RunData, out: Path, foot_mass_ratio: float = 0.01) -> tup
     hip_abs = foot_mass_ratio * _col(run, "hip_work")
     handles, labels = [], []
     if np.any(push > 0):
-        a.bar(k - 0.2, push, width=0.4, color=style.C["push_off"])
+        bars(a, k - 0.2, push, 0.4, color=style.C["push_off"])
         handles.append(matplotlib.patches.Patch(color=style.C["push_off"]))
         labels.append(r"push-off $P_k^2/2$")
-    a.bar(k + 0.2, hip_abs, width=0.4, facecolor="none", edgecolor=style.C["hip"], lw=0.6)
+    bars(a, k + 0.2, hip_abs, 0.4, edgecolor=style.C["hip"], lw=0.6)
     # a bag run does not carry the hip work's split: the legend names only what is drawn
     if np.any(np.isfinite(hip)):
-        a.bar(k + 0.2, hip, width=0.4, color=style.C["hip"])
+        bars(a, k + 0.2, hip, 0.4, color=style.C["hip"])
         handles.append(matplotlib.patches.Patch(color=style.C["hip"]))
         labels.append(rf"hip work, positive $\times\, m/M = {foot_mass_ratio:g}$")
     handles.append(matplotlib.patches.Patch(facecolor="none", edgecolor=style.C["hip"]))
@@ -254,7 +297,7 @@ def energy_figure(run: RunData, out: Path, foot_mass_ratio: float = 0.01) -> tup
     a.set_ylabel(style.label("W", "work", "work per step"))
     style.legend_above(fig, 2, handles, labels, title=run.name.replace("_", " "))
     if run.ticks is not None and len(run.ticks):
-        b.step(run.ticks.time, run.ticks.tau, where="post", lw=0.5, color=style.C["dclf"])
+        tick_curve(b, run.ticks.time, run.ticks.tau, style.C["dclf"])
     else:
         b.text(0.5, 0.5, "no per-tick data in this run", ha="center", transform=b.transAxes)
     b.set_xlabel(style.label("t", "time", "time"))
@@ -323,9 +366,7 @@ def walk_window(ax, run: RunData, k0: int, k1: int, title: str = "", poses_per_s
         if len(sel):
             n = max(2, poses_per_step * max(1, k1 - k0) + 1)
             pick = sel[np.linspace(0, len(sel) - 1, n).astype(int)]
-            poses = tick_poses(run, 1)
-            for j, i in enumerate(pick):
-                p = poses[i]
+            for j, p in enumerate(tick_poses(run, at=pick)):
                 alpha = 0.3 + 0.7 * j / max(1, len(pick) - 1)
                 ax.plot([p.stance_foot.x, p.hip.x], [p.stance_foot.z, p.hip.z],
                         color=style.C["stance"], lw=1.2, alpha=alpha)  # fmt: skip

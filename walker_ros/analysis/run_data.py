@@ -203,7 +203,7 @@ def _load_bag(path: Path, progress: Callable[[str], None] | None) -> RunData:
     # the DCLF node's lambda changes and its step commands, in the order they were recorded
     lambda_log: list[tuple[str, float]] = []
     n = 0
-    for ch, msg in scan(path, res):
+    for ch, msg in scan(path, res, WANTED):
         n += 1
         if progress is not None and n % 50000 == 0:
             progress(f"read {n} messages")

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import mmap
 import os
-from collections.abc import Iterator
+from collections.abc import Collection, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -107,23 +107,44 @@ def mcap_file(path: Path) -> Path:
     return files[0]
 
 
-def scan(path: Path, result: ScanResult | None = None) -> Iterator[tuple[Channel, Message]]:
+def scan(
+    path: Path, result: ScanResult | None = None, topics: Collection[str] | None = None
+) -> Iterator[tuple[Channel, Message]]:
     """Yield (channel, message) of every verified chunk in file order; fill ``result`` with
     everything else seen (complete once the generator is exhausted). An empty or foreign file
-    yields nothing and sets ``is_mcap`` False."""
+    yields nothing and sets ``is_mcap`` False. With ``topics``, only their messages are yielded
+    (the others counted in ``result`` all the same, without being copied out)."""
     res = result if result is not None else ScanResult()
     with mcap_file(path).open("rb") as f:
         res.size = os.fstat(f.fileno()).st_size
         buf = mmap.mmap(f.fileno(), 0, access=mmap.ACCESS_READ) if res.size else b""
         sc = Scanner(buf)
         sc.on_schema = lambda s: res.schemas.__setitem__(s.id, s)
-        sc.on_channel = lambda c: res.channels.__setitem__(c.id, c)
+
+        def on_channel(c: Channel) -> None:
+            res.channels[c.id] = c
+            if topics is not None and c.topic not in topics:
+                sc.skip.add(c.id)
+
+        sc.on_channel = on_channel
         sc.on_metadata = lambda m: _add_metadata(res, m)
         sc.on_attachment = lambda a: _add_attachment(res, a)
         counts: dict[int, int] = {}
         first: dict[int, int] = {}
         last: dict[int, int] = {}
         channels = res.channels
+
+        def on_skipped(cid: int, t: int) -> None:
+            if cid in counts:
+                counts[cid] += 1
+                if t < first[cid]:
+                    first[cid] = t
+                if t > last[cid]:
+                    last[cid] = t
+            else:
+                counts[cid], first[cid], last[cid] = 1, t, t
+
+        sc.on_skipped = on_skipped
         walk = sc.messages()
         try:
             for cid, msg in walk:

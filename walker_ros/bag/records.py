@@ -336,6 +336,10 @@ class Scanner:
         self.on_channel: Callable[[Channel], None] = lambda c: None
         self.on_metadata: Callable[[Metadata], None] = lambda m: None
         self.on_attachment: Callable[[Attachment], None] = lambda a: None
+        #: channel ids whose messages (in verified chunks) are only counted: ``on_skipped(cid,
+        #: log time)`` instead of a Message built and yielded (a reader that needs few topics)
+        self.skip: set[int] = set()
+        self.on_skipped: Callable[[int, int], None] = lambda cid, t: None
         self._last_damaged_chunk: Damage | None = None
 
     # -- framing ------------------------------------------------------------------------------
@@ -619,6 +623,7 @@ class Scanner:
         self.chunked = True
         mv = memoryview(data)
         p, stop = 0, len(mv)
+        skip, on_skipped = self.skip, self.on_skipped
         while p < stop:
             if stop - p < 9:
                 raise Bad("a chunk whose records end in the middle of one")
@@ -630,6 +635,10 @@ class Scanner:
                 if length < _MSG.size:
                     raise Bad("a message record too short for its header")
                 cid, seq, log_t, pub_t = _MSG.unpack_from(mv, p + 9)
+                if cid in skip:
+                    on_skipped(cid, log_t)
+                    p = q
+                    continue
                 yield (
                     cid,
                     Message(

@@ -58,7 +58,7 @@ def info(bag: Path) -> int:
 
     state = lock_state(bag)
     res = ScanResult()
-    per_step = [(ch, msg.data) for ch, msg in scan(bag, res) if ch.topic in coverage.TOPICS]
+    per_step = [(ch, msg.data) for ch, msg in scan(bag, res, coverage.TOPICS)]
     if not res.is_mcap:
         print(f"walker_bag: {bag}: {res.problem}", file=sys.stderr)
         return exit_codes.BAD_INPUT
