@@ -239,7 +239,9 @@ def test_a_wildcard_parameter_some_nodes_lack_starts_the_stack(tmp_path):
     assert float(sim["marker_rate_hz"]) == 30.0
     for node in ("slope_estimator", "gait_supervisor", "dclf_controller", "swing_controller"):
         assert "marker_rate_hz" not in meta[f"parameters:/walker/{node}"]  # ignored there
-    # the joint states' hip effort is in N m with that foot mass: tau x m g l
+    # the swing controller has the same foot mass: its HipTorque.effort is in N m, tau x m g l
+    assert float(meta["parameters:/walker/swing_controller"]["foot_mass_kg"]) == 0.02
+    # ... and the joint state carries the applied torque: the same N m (to the round trip)
     msgs = read_topics(tmp_path / "bag")
     answers: dict[int, list[float]] = {}
     for m in msgs["/walker/hip_torque"]:
@@ -250,7 +252,7 @@ def test_a_wildcard_parameter_some_nodes_lack_starts_the_stack(tmp_path):
     for prev, cur in itertools.pairwise(js):
         tick = round((prev.header.stamp.sec + prev.header.stamp.nanosec * 1e-9) * 200)
         if tick in torques and torques[tick] != 0.0:
-            assert cur.effort[1] == pytest.approx(torques[tick] * 0.02 * 9.81 * 1.0, rel=1e-12)
+            assert cur.effort[1] == pytest.approx(torques[tick], rel=1e-12)
             checked += 1
     assert checked > 100
 
