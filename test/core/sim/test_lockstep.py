@@ -4,6 +4,7 @@ the passive fallback on timeouts, re-sent joint states, recorder pacing, disturb
 from __future__ import annotations
 
 import math
+from typing import ClassVar
 
 import pytest
 
@@ -720,7 +721,7 @@ class _SwingDiesAt(SimProtocol):
     answers again from the next tick on (restarted at once)."""
 
     kill_tick: int | None = None
-    notes: list[str] = []
+    notes: ClassVar[list[str]] = []
 
     def torque_answer(self, tick, step, swing_active, effort):
         if self.kill_tick is not None and tick >= self.kill_tick:
@@ -739,8 +740,8 @@ def test_a_swing_controller_lost_at_any_phase_of_a_step_leaves_the_step_on_its_p
 ):
     """Killed at any tick of a step (every fourth from mid-stance to mid-stance), the rest of
     the step goes on the plan's feed-forward: no fall, and a kill before the strike still strikes
-    at the commanded step angle (within 5e-4 rad: open loop from the kill on). (Passive instead, 15 of 83 kill phases fell with the clearance
-    swing, which lets go of a leg it holds high.)"""
+    at the commanded step angle (within 5e-4 rad: open loop from the kill on). (Passive instead,
+    15 of 83 kill phases fell with the clearance swing, which lets go of a leg it holds high.)"""
     import walker_ros.core.sim.closed_loop as closed_loop
 
     scn = parse_scenario({**SCN, "steps": 4, "swing_planner": planner})
