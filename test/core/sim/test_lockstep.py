@@ -115,7 +115,7 @@ def test_unusable_torques_are_rejected(effort):
     proto, _, _ = _protocol(max_hip_torque=100.0)
     proto.start()
     proto.step_command(0, 0.0)
-    with pytest.raises(Rejected, match="effort"):
+    with pytest.raises(Rejected, match="hip torque"):
         proto.torque_answer(0, 0, True, effort)
     assert proto.waiting == WAIT_TORQUE
 
