@@ -14,7 +14,14 @@ from walker_ros.core.control.swing_control import SwingControlParams
 from walker_ros.core.sim.lockstep import ProtocolParams
 from walker_ros.core.sim.scenario import MAX_SEED, MAX_STEPS
 from walker_ros.ros import qos
-from walker_ros.ros.params import SCENARIO, SENSOR_NOISE, STEP_LIMITS, TIME_SCALE, ParamSpec
+from walker_ros.ros.params import (
+    FOOT_MASS,
+    SCENARIO,
+    SENSOR_NOISE,
+    STEP_LIMITS,
+    TIME_SCALE,
+    ParamSpec,
+)
 
 #: sim_node
 SIM = (
@@ -49,12 +56,7 @@ SIM = (
         (0, 99),
     ),
     *TIME_SCALE,
-    ParamSpec(
-        "foot_mass_kg",
-        0.01,
-        "swing-foot mass m: the joint state's hip effort in N m is the torque tau x m g l",
-        (1e-6, 1e6),
-    ),
+    FOOT_MASS,
     SENSOR_NOISE,
     ParamSpec("seed", 0, "seed of the sensor noise", (0, MAX_SEED)),  # the scenario's limit
     *STEP_LIMITS,
@@ -104,6 +106,7 @@ SWING_CONTROLLER = (
     # the scenario's, via the launch overlay:
     ParamSpec.of(SwingControlParams, "planner", "swing_planner"),
     *TIME_SCALE,
+    FOOT_MASS,
     *STEP_LIMITS,
 )
 

@@ -28,6 +28,7 @@ from rcl_interfaces.msg import (
 from walker_ros.core.control.dclf import DclfParams
 from walker_ros.core.declared import Declaration, declaration
 from walker_ros.core.sim.scenario import MAX_SENSOR_NOISE_RAD
+from walker_ros.core.sim.sensors import DEFAULT_FOOT_MASS_KG
 
 
 class ConfigError(ValueError):
@@ -319,6 +320,13 @@ LEG_LENGTH = ParamSpec(
 )
 GRAVITY = ParamSpec(
     "gravity_m_s2", 9.81, "gravity g: sets the time scale sqrt(l/g)", (0.01, 1000.0)
+)
+FOOT_MASS = ParamSpec(
+    "foot_mass_kg",
+    DEFAULT_FOOT_MASS_KG,
+    "swing-foot mass m: hip torques in N m (walker_msgs/HipTorque, the joint state's effort) "
+    "are the model's torque tau x m g l (the same value for sim_node and swing_controller)",
+    (1e-6, 1e6),
 )
 SENSOR_NOISE = ParamSpec(
     "sensor_noise_std_rad",

@@ -495,7 +495,7 @@ class SimProtocol:
         """A hip torque for ``tick``, computed with the plan of ``step`` and knowing (or not)
         that its strike happened; raises ``Rejected`` for an unusable value."""
         if not math.isfinite(effort) or abs(effort) > self.p.max_hip_torque:
-            raise Rejected(f"effort {effort} outside +-{self.p.max_hip_torque}")
+            raise Rejected(f"hip torque {effort} (m g l) outside +-{self.p.max_hip_torque}")
         self.latest_torque = (tick, step, swing_active, effort)
         if self.waiting != WAIT_TORQUE or self.req is None:
             return
