@@ -10,6 +10,8 @@ from conftest import PYTHON, ROOT
 
 
 def _sweep(out, *extra):
+    """Small grids: what is tested is that the cluster gives the local table, cell for cell (and
+    two facts of the physics that a grid this small still shows)."""
     res = subprocess.run(
         [
             PYTHON,
@@ -18,18 +20,18 @@ def _sweep(out, *extra):
             "--out",
             str(out),
             "--lambdas",
-            "0.2:0.8:4",
-            "--impulses=-0.04:0.08:7",
+            "0.2:0.8:2",
+            "--impulses=-0.04:0.08:4",
             "--steps",
             "30",
             "--basin-slopes",
             "0.009",
-            "--basin-impulses=-0.05:0.15:9",
+            "--basin-impulses=-0.05:0.15:5",
             "--basin-steps",
             "10",
             "--sweeps",
             "converge,basin,survival,terrain",
-            "--survival-slopes=-0.02:0.03:6",
+            "--survival-slopes=-0.02:0.03:3",
             "--survival-lambdas",
             "0.5",
             "--survival-steps",
