@@ -31,7 +31,7 @@ def _sweep(out, *extra):
             "10",
             "--sweeps",
             "converge,basin,survival,terrain",
-            "--survival-slopes=-0.02:0.03:3",
+            "--survival-slopes=-0.02:0.03:6",
             "--survival-lambdas",
             "0.5",
             "--survival-steps",
