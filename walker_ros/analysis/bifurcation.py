@@ -22,6 +22,7 @@ from walker_ros.core.gait.poincare import (
     branch_data,
     first_flip,
     passive_gait,
+    stable_spans,
 )
 from walker_ros.core.gait.stride import stride_map
 from walker_ros.core.sim.closed_loop import run_scenario
@@ -83,26 +84,47 @@ def passive_attractor(
     return Attractor(np.asarray(slopes, dtype=float), tuple(thetas))
 
 
+def _complement(
+    spans: list[tuple[float, float]], lo: float, hi: float
+) -> list[tuple[float, float]]:
+    """The parts of [lo, hi] outside ``spans`` (sorted, disjoint)."""
+    out, at = [], lo
+    for a, b in spans:
+        if a > at:
+            out.append((at, a))
+        at = max(at, b)
+    if at < hi:
+        out.append((at, hi))
+    return out
+
+
 def _draw_branch(ax, gait: str, sheets: bool, lo: float = 0.0, hi: float = math.inf) -> None:
-    """One branch, solid where stable, dashed where not; every orbit point when ``sheets``."""
+    """One branch, solid where stable, dashed where not; every orbit point when ``sheets``. The
+    stable pieces are the located stable spans (``stable_spans``: they end at the flip or
+    stability event itself), each piece's ends interpolated on the branch, so that a stable line
+    stops at its flip and the dashed line starts there."""
     d = branch_data(gait)
-    inside = (d.slope_rad >= lo) & (d.slope_rad <= hi)
-    keep = inside.copy()  # and one point beyond each edge, so the lines reach the axes' edges
-    keep[:-1] |= inside[1:]
-    keep[1:] |= inside[:-1]
-    s, stable = d.slope_rad[keep], d.stable[keep]
+    s_all = d.slope_rad
+    if np.any(np.diff(s_all) <= 0):  # not a graph over slope: no interpolation at the events
+        order = np.argsort(s_all)
+    else:
+        order = np.arange(s_all.size)
+    s_all = s_all[order]
+    first, last = float(s_all[0]), float(s_all[-1])
+    stable = [(max(a, first), min(b, last)) for a, b in stable_spans(gait)]
+    kinds = [(stable, "-", 1.6), (_complement(stable, first, last), "--", 0.9)]
     color = _COLORS[gait]
     for k in range(d.period if sheets else 1):
-        th = d.theta[keep, k]
-        for mask, dash, width in ((stable, "-", 1.6), (~stable, "--", 0.9)):
-            # nan outside the runs (no line across the other kind), each run extended by one
-            # point so that solid and dashed pieces meet
-            edge = np.zeros_like(mask)
-            edge[:-1] |= mask[1:] & ~mask[:-1]
-            edge[1:] |= mask[:-1] & ~mask[1:]
-            y = np.where(mask | edge, th, np.nan)
-            ax.plot(s, y, dash, color=color, lw=width)
-    if stable.any():
+        th = d.theta[order, k]
+        for spans, dash, width in kinds:
+            for a, b in spans:
+                a, b = max(a, lo), min(b, hi)
+                if b <= a:
+                    continue
+                inside = (s_all > a) & (s_all < b)
+                xs = np.concatenate([[a], s_all[inside], [b]])
+                ax.plot(xs, np.interp(xs, s_all, th), dash, color=color, lw=width)
+    if stable:
         ax.plot([], [], "-", color=color, lw=1.6, label=_LABELS[gait])
     else:  # an everywhere-unstable branch is labelled by its dashed line
         ax.plot([], [], "--", color=color, lw=0.9, label=_LABELS[gait] + ", unstable everywhere")

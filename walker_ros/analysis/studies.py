@@ -1,7 +1,7 @@
 """The computations behind the paper's figures and the analyses it left out (``make paper``).
 
 Each function computes one thing from the core and returns plain arrays or dataclasses; the
-figures (``paper_figures.py``) only draw them.
+figures (``walker_ros.analysis.paper``) only draw them.
 
 - ``steady_step_angles`` - phi = F2(theta', gamma): the step angles of eq. 16 that repeat a
   mid-stance velocity (Fig. 7); ``eq21_refit`` - a least-squares refit of eq. 21 (Fig. 8);
@@ -304,3 +304,72 @@ def steady_push_off_gait(theta_dot_mid: float, phi_strike: float, slope: float) 
         theta_dot_mid, phi_strike, slope
     )
     return SteadyGait(slope, theta_dot_mid, phi_strike, p, t, step_length(phi_strike))
+
+
+# -- the basin of attraction in the strike section ------------------------------------------------
+@dataclass(frozen=True)
+class StateBasin:
+    """Which starts just after a heel strike, (theta, theta') with the swing leg as the strike
+    leaves it (phi = 2 theta, phi' = (1 - cos 2 theta) theta', eq. 6-8), walk ``steps`` steps and
+    end within ``tol`` of the gait: ``passive[i, j]`` and ``dclf[i, j]`` for ``theta[i]``,
+    ``theta_dot[j]``; ``fixed_point`` the passive gait's (theta, theta') after the strike."""
+
+    slope_rad: float
+    theta: np.ndarray
+    theta_dot: np.ndarray
+    passive: np.ndarray
+    dclf: np.ndarray
+    fixed_point: tuple[float, float]
+    steps: int
+
+
+def _passive_converges(theta: float, theta_dot: float, slope: float, steps: int, fp, tol: float):
+    from walker_ros.core.gait.poincare import NoGait
+    from walker_ros.core.gait.stride import stride_map
+
+    if theta_dot >= 0.0 or theta_dot**2 >= math.cos(theta - slope):
+        return False
+    try:
+        x = stride_map(np.array([theta, theta_dot]), slope, steps)
+    except NoGait:
+        return False
+    return bool(abs(x[0] - fp[0]) < tol and abs(x[1] - fp[1]) < tol)
+
+
+def state_basin(
+    slope: float,
+    theta: np.ndarray,
+    theta_dot: np.ndarray,
+    lambda_: float = 0.5,
+    steps: int = 20,
+    tol: float = 1e-3,
+) -> StateBasin:
+    """The basin of attraction of the passive gait and of the DCLF walker (reference: the passive
+    gait's mid-stance velocity and step angle, rate ``lambda_``) in the strike section.
+
+    Passive: the strike-to-strike map integrated (``stride_map``, eq. 4 and 6-8) ``steps`` times,
+    in the basin if it neither falls nor ends farther than ``tol`` from the fixed point. DCLF: the
+    first half step is passive and reaches mid-stance with theta'_0 = -sqrt(theta'^2 + 2 (cos(theta
+    - slope) - cos(slope))) (stance energy is conserved; no root: it falls back), from there the
+    batch map of the closed loop (eq. 16, the DCLF law) for ``steps`` steps, in the basin if it
+    does not fall and ends within the paper's 0.005 of the reference."""
+    g = passive_gait(slope)
+    fp = (g.theta, g.theta_dot)
+    th = np.asarray(theta, dtype=float)
+    thd = np.asarray(theta_dot, dtype=float)
+    passive = np.array(
+        [[_passive_converges(float(a), float(b), slope, steps, fp, tol) for b in thd] for a in th]
+    )
+    A, B = np.meshgrid(th, thd, indexing="ij")
+    ok = (B < 0.0) & (B**2 < np.cos(A - slope))  # eq. 9 at the start
+    rad = B**2 + 2.0 * (np.cos(A - slope) - math.cos(slope))
+    ok &= rad > 0.0
+    td0 = -np.sqrt(np.where(ok, rad, 1.0))
+    n = td0.size
+    res = batch.walk_downhill(
+        td0.ravel(), np.full(n, g.theta_dot_mid), np.full(n, g.phi_strike), slope,
+        np.full(n, lambda_), steps,
+    )  # fmt: skip
+    last = res.theta_dot_mid[:, -1]
+    dclf = ok.ravel() & (res.fell_at < 0) & (np.abs(last - g.theta_dot_mid) < 0.005)
+    return StateBasin(slope, th, thd, passive, dclf.reshape(A.shape), fp, steps)

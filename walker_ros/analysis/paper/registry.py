@@ -1,0 +1,75 @@
+"""Every figure of ``make paper`` in order, and the run of a selection of them."""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+from walker_ros.analysis.paper import (
+    convergence,
+    energy,
+    gaits,
+    robust,
+    scenario1,
+    scenarios,
+    step_maps,
+)
+from walker_ros.analysis.paper.context import Ctx
+
+Figure = Callable[[Ctx], None]
+
+FIGURES: list[Figure] = [
+    convergence.fig05_steps_to_converge,
+    convergence.fig05_lambda_impulse_map,
+    convergence.fig06_lyapunov_decay,
+    step_maps.fig07_step_angle_map,
+    step_maps.fig08_eq21_fit,
+    scenario1.fig09_passive_push_pull,
+    scenario1.fig10_dclf_push_pull,
+    scenario1.fig11_lyapunov_three_lambdas,
+    scenarios.fig12_changing_slope,
+    scenarios.fig13_foot_clearance,
+    scenarios.fig14_stick_figure,
+    scenarios.scenario3_uneven_ground,
+    scenarios.fig15_stick_figures,
+    step_maps.eq17_timing,
+    robust.beyond_basin,
+    robust.beyond_state_basin,
+    robust.beyond_floquet,
+    robust.beyond_first_passage,
+    energy.beyond_cost_of_transport,
+    gaits.beyond_bifurcation,
+    robust.robust_walking,
+]
+
+#: the figures shown in docs/: docs/<name> <- out/paper/<file>
+DOCS = {
+    "paper_fig05_steps_to_converge.png": "fig05_steps_to_converge.png",
+    "paper_fig11_lyapunov_three_lambdas.png": "fig11_lyapunov_three_lambdas.png",
+    "paper_fig12_changing_slope.png": "fig12_changing_slope.png",
+    "paper_beyond_basin_slope_impulse.png": "beyond_basin_slope_impulse.png",
+    "paper_beyond_floquet_multipliers.png": "beyond_floquet_multipliers.png",
+}
+
+
+def select(prefixes: Sequence[str] | None) -> list[Figure]:
+    """The figures whose function names start with one of ``prefixes`` (all for None)."""
+    if not prefixes:
+        return list(FIGURES)
+    return [f for f in FIGURES if f.__name__.startswith(tuple(prefixes))]
+
+
+def run(ctx: Ctx, figures: Sequence[Figure]) -> dict[str, float]:
+    """Make ``figures`` in order with a progress line each; seconds per figure."""
+    import time
+
+    spent = {}
+    for fn in figures:
+        ctx.say(f"{fn.__name__}: {(fn.__doc__ or '').strip().splitlines()[0]}")
+        t = time.monotonic()
+        fn(ctx)
+        spent[fn.__name__] = time.monotonic() - t
+    return spent
