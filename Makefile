@@ -46,8 +46,9 @@ $(STAMP_BUILD): $(STAMP_VENV) $(MSG_SOURCES) $(PKG_SOURCES)
 demo: setup
 	$(ENV) scripts/demo.sh
 
-paper: setup  # also copies the README's paper figures into docs/ (scripts/paper.py DOCS)
+paper: setup  # also copies the docs' figures and docs/results/paper_results.json, then regenerates docs/paper.md, docs/results.md
 	$(ENV) python scripts/paper.py --docs
+	$(ENV) walker_docs
 
 load: setup  # the issue-6 load test at full length: 10 minutes of sim at 1 kHz (~7 min wall)
 	$(ENV) WALKER_LOAD_SIM_MINUTES=10 python -m pytest -q test/ros/test_stack_faults.py -k load_1khz

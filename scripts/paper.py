@@ -72,8 +72,10 @@ def main(argv: list[str] | None = None) -> int:
         return write_error(PROG, str(out), exc)
     except Exception as exc:  # a bug: one line (the traceback with WALKER_TRACEBACK=1)
         return crash(PROG, exc)
-    slowest = sorted(spent.items(), key=lambda kv: -kv[1])[:5]
-    ctx.say("slowest: " + ", ".join(f"{k} {v:.0f} s" for k, v in slowest))
+    slowest = sorted(spent.items(), key=lambda kv: -kv[1][0])[:6]
+    ctx.say("slowest (wall / CPU s): " + ", ".join(f"{k} {w:.0f}/{c:.0f}" for k, (w, c) in slowest))
+    wall, cpu = sum(w for w, _ in spent.values()), sum(c for _, c in spent.values())
+    ctx.say(f"figures took {wall:.0f} s wall, {cpu:.0f} s CPU")
     ctx.say(f"wrote {out}/paper.md, {RESULTS_FILE} and {len(list(out.rglob('*.png')))} PNG figures")
     return exit_codes.OK
 

@@ -71,3 +71,41 @@ def test_make_paper_writes_every_figure_and_the_comparison(tmp_path):
     assert len(rows) == 2 and all(r[5].strip() == "0" for r in rows)
     eq21 = [line.split("|") for line in md.splitlines() if line.startswith("| eq21 | 0.5 |")]
     assert any(int(r[5]) > 0 for r in eq21)
+
+
+#: the figures whose rows do not depend on the grids (scenario runs and closed forms): cheap to
+#: recompute at full size
+GRID_FREE = "fig06,fig09,fig10,fig11,eq17"
+
+
+def test_the_committed_results_are_what_the_code_computes(tmp_path):
+    """docs/results/paper_results.json (what docs/paper.md and docs/results.md are generated from)
+    holds the numbers the code gives now: the grid-free figures are run again at full size and
+    each of their rows must be in the committed file verbatim. A change of physics that moves a
+    number fails here until `make paper` and `make docs` are run again."""
+    from walker_ros.analysis.paper.results import RESULTS_FILE, read_results
+
+    committed, _, quick = read_results(ROOT / "docs" / "results" / RESULTS_FILE)
+    assert not quick, "the committed results file is of a --quick run"
+    env = dict(os.environ, MPLBACKEND="Agg")
+    res = subprocess.run(
+        [PYTHON, "scripts/paper.py", "--only", GRID_FREE, "--out", str(tmp_path)],
+        cwd=ROOT, env=env, capture_output=True, text=True, timeout=600,
+    )  # fmt: skip
+    assert res.returncode == 0, res.stdout[-3000:] + res.stderr[-3000:]
+    fresh, _, _ = read_results(tmp_path / RESULTS_FILE)
+    assert len(fresh) >= 10
+    by_item = {r.item: r for r in committed}
+    for row in fresh:
+        assert row.item in by_item, f"{row.item!r} is not in the committed results: run make paper"
+        assert row == by_item[row.item], f"{row.item!r} changed:\n{row}\n{by_item[row.item]}"
+
+
+def test_bad_arguments_get_one_line_and_bad_input(tmp_path):
+    f = tmp_path / "file"
+    f.write_text("x")
+    for args in (["--only", "nosuchfigure"], ["--out", str(f)], ["--quick", "--docs"]):
+        res = subprocess.run([PYTHON, "scripts/paper.py", *args], cwd=ROOT, capture_output=True,
+                             text=True, timeout=120)  # fmt: skip
+        assert res.returncode == 2, (args, res.stderr)
+        assert res.stderr.count("\n") == 1 and "Traceback" not in res.stderr, res.stderr

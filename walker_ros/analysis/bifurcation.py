@@ -268,6 +268,11 @@ def exact_reference_costs(
     return rows
 
 
+def exact_reference_costs_at(slope: float) -> list[dict]:
+    """``exact_reference_costs`` at one slope: one task of a process pool (``sweep.run_chunks``)."""
+    return exact_reference_costs(slopes=(slope,))
+
+
 def exact_reference_notes(rows: list[dict]) -> list[str]:
     """Rows of ``paper.md``'s table for ``exact_reference_costs``: per reference, over the slopes,
     the range of steps to converge, mean hip work per step and least clearance."""

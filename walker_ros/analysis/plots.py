@@ -347,10 +347,11 @@ def walk_window(ax, run: RunData, k0: int, k1: int, title: str = "", poses_per_s
     ax.grid(False)
 
 
-def same_window_size(axes, extra_height_in: float = 0.8) -> None:
+def same_window_size(axes, extra_height_in: float | None = 1.0) -> None:
     """Give equal-aspect stick-figure panels in one row the same x and z spans (the largest, each
     kept on its own centre), so that every panel is drawn the same size, and fit the figure's
-    height to them (no empty band above or below; ``extra_height_in`` for labels and legend)."""
+    height to them (no empty band above or below; ``extra_height_in`` for labels and legend;
+    None keeps the figure's height)."""
     axes = list(axes)
     xs = [ax.get_xlim() for ax in axes]
     zs = [ax.get_ylim() for ax in axes]
@@ -360,8 +361,10 @@ def same_window_size(axes, extra_height_in: float = 0.8) -> None:
         cx, cz = 0.5 * (x0 + x1), 0.5 * (z0 + z1)
         ax.set_xlim(cx - wx / 2, cx + wx / 2)
         ax.set_ylim(cz - wz / 2, cz + wz / 2)
+    if extra_height_in is None:
+        return
     fig = axes[0].figure
-    panel_w = 0.92 * fig.get_figwidth() / len(axes) - 0.25
+    panel_w = 0.88 * fig.get_figwidth() / len(axes) - 0.3
     fig.set_figheight(panel_w * wz / wx + extra_height_in)
 
 
@@ -385,7 +388,7 @@ def walk_figure(run: RunData, out: Path) -> Path:
     axes = list(axes[0])
     for ax, (k0, k1, title) in zip(axes, wins, strict=True):
         walk_window(ax, run, k0, k1, f"{title}, $k = {k0}$-${k1}$")
-    same_window_size(axes)
+    same_window_size(axes, None)
     axes[0].set_ylabel(style.label("z", "length", "height"))
     style.legend_above(fig, 4, *walk_legend())
     return style.save(fig, out / "walk.png")

@@ -275,6 +275,11 @@ def random_push_first_passage(
     return FirstPassage(sigma, walkers, max_steps, walked, int(np.sum(fell >= 0)))
 
 
+def first_passage_task(args: tuple) -> FirstPassage:
+    """``random_push_first_passage(*args)``: one task of a process pool (``sweep.run_chunks``)."""
+    return random_push_first_passage(*args)
+
+
 # -- cost of transport ---------------------------------------------------------------------------
 @dataclass(frozen=True)
 class SteadyGait:

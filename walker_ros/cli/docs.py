@@ -12,7 +12,10 @@ and is rewritten in place; the prose around it is left as it is. The sections:
   (``walker_ros/ros/node_params.py``) and the shared ones (``walker_ros/ros/params.py``);
 - ``topics`` (docs/nodes.md): every topic, from ``qos.WALKER_TOPICS`` and ``ownership.OWNERS``;
 - ``messages`` (docs/nodes.md): every custom message, ``msg_defs/msg/*.msg`` verbatim;
-- ``cli`` (docs/cli.md): every console script's ``--help``, from its argparse parser.
+- ``cli`` (docs/cli.md): every console script's ``--help``, from its argparse parser;
+- ``paper_table`` (docs/paper.md) and ``paper_sections`` (docs/results.md): the comparison table
+  and the robustness section of ``make paper``, from its results file
+  ``docs/results/paper_results.json`` (``make paper`` writes it; ``walker_ros.analysis.paper``).
 
 ``walker_docs --check`` writes nothing and exits 1 when a page differs from the code
 (test/test_docs.py does the same in memory).
@@ -238,6 +241,31 @@ def cli_md(root: Path) -> str:
     return "\n".join(out[1:])
 
 
+# -- make paper's results --------------------------------------------------------------------------
+def paper_results_path(root: Path) -> Path:
+    from walker_ros.analysis.paper.results import RESULTS_FILE
+
+    return root / "docs" / "results" / RESULTS_FILE
+
+
+def paper_table_md(root: Path) -> str:
+    """The table of ``make paper`` as its results file has it."""
+    from walker_ros.analysis.paper.results import read_results, table_md
+
+    rows, _, quick = read_results(paper_results_path(root))
+    if quick:
+        raise ValueError(f"{paper_results_path(root)} is of a --quick run: run `make paper`")
+    return table_md(rows)
+
+
+def paper_sections_md(root: Path) -> str:
+    """The sections after the table (robust walking) as the results file has them."""
+    from walker_ros.analysis.paper.results import read_results
+
+    _, secs, _ = read_results(paper_results_path(root))
+    return "\n".join(secs).strip("\n")
+
+
 # -- pages ----------------------------------------------------------------------------------------
 def sections(root: Path) -> dict[str, dict[str, Callable[[], str]]]:
     """page (relative to ``root``) -> section name -> its text."""
@@ -248,6 +276,8 @@ def sections(root: Path) -> dict[str, dict[str, Callable[[], str]]]:
             "messages": lambda: messages_md(root),
         },
         "docs/cli.md": {"cli": lambda: cli_md(root)},
+        "docs/paper.md": {"paper_table": lambda: paper_table_md(root)},
+        "docs/results.md": {"paper_sections": lambda: paper_sections_md(root)},
     }
 
 

@@ -94,12 +94,12 @@ def passive_table(ctx: Ctx):
     return ctx.cache["passive_table"]
 
 
-def analysed(ctx: Ctx, name: str, gif: bool = False):
+def analysed(ctx: Ctx, name: str):
     """A shipped scenario run with its per-tick log, and walker_analyze's files of it (cached)."""
     key = f"analysed_{name}"
     if key not in ctx.cache:
         res, d = ctx.run(name, load_scenario(ctx.scenarios / f"{name}.yaml"), ticks=True)
         run = load_run(d)
-        files = analyze(run, ctx.out / name, gif=gif and not ctx.quick)
+        files = analyze(run, ctx.out / name, gif=False)
         ctx.cache[key] = (res, run, files)
     return ctx.cache[key]

@@ -10,7 +10,8 @@ from walker_ros.analysis.paper.context import (
 def beyond_bifurcation(ctx: Ctx) -> None:
     """Passive gaits over slope: both period-one branches by continuation, their stability, the
     period-doubling cascade, and what the ``exact`` reference does beyond the flip (#14)."""
-    from walker_ros.analysis.bifurcation import bifurcation_figure, exact_reference_costs
+    from walker_ros.analysis.bifurcation import bifurcation_figure, exact_reference_costs_at
+    from walker_ros.analysis.sweep import run_chunks
 
     res = bifurcation_figure(ctx.out, attractor_points=40 if ctx.quick else 200)
     f = res["png"]
@@ -31,11 +32,11 @@ def beyond_bifurcation(ctx: Ctx) -> None:
     ctx.add("passive gaits: where each branch ends", f.name,
             f"{ends} (the stance foot would lift off before the strike, eq. 9)",
             "no stable gaits above about 0.019 (Garcia et al. 1998)",
-            f"agrees: the simulated passive walker first falls at {res['first_fall']:.5f}; the "
+            ("agrees" if abs(res["first_fall"] - 0.019) < 5e-4 else "disagrees")
+            + f": the simulated passive walker first falls at {res['first_fall']:.5f}; the "
             "period-one orbits go on as unstable orbits")  # fmt: skip
-    rows = exact_reference_costs(
-        slopes=(0.02, 0.03) if ctx.quick else (0.016, 0.02, 0.025, 0.03, 0.04)
-    )
+    slopes = (0.02, 0.03) if ctx.quick else (0.016, 0.02, 0.025, 0.03, 0.04)
+    rows = [r for part in run_chunks(exact_reference_costs_at, slopes) for r in part]
     for name in dict.fromkeys(r["reference"] for r in rows):
         mine = [r for r in rows if r["reference"] == name]
         conv = [r["steps_to_converge"] for r in mine]

@@ -62,14 +62,24 @@ def select(prefixes: Sequence[str] | None) -> list[Figure]:
     return [f for f in FIGURES if f.__name__.startswith(tuple(prefixes))]
 
 
-def run(ctx: Ctx, figures: Sequence[Figure]) -> dict[str, float]:
-    """Make ``figures`` in order with a progress line each; seconds per figure."""
+def _cpu_s() -> float:
+    """CPU seconds of this process and of its ended children (the process pools')."""
+    import resource
+
+    me = resource.getrusage(resource.RUSAGE_SELF)
+    kids = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return me.ru_utime + me.ru_stime + kids.ru_utime + kids.ru_stime
+
+
+def run(ctx: Ctx, figures: Sequence[Figure]) -> dict[str, tuple[float, float]]:
+    """Make ``figures`` in order with a progress line each; (wall, CPU) seconds per figure (on a
+    shared machine the CPU seconds are the steadier measure)."""
     import time
 
     spent = {}
     for fn in figures:
         ctx.say(f"{fn.__name__}: {(fn.__doc__ or '').strip().splitlines()[0]}")
-        t = time.monotonic()
+        t, c = time.monotonic(), _cpu_s()
         fn(ctx)
-        spent[fn.__name__] = time.monotonic() - t
+        spent[fn.__name__] = (time.monotonic() - t, _cpu_s() - c)
     return spent

@@ -19,6 +19,7 @@ from walker_ros.analysis.paper.context import (
     Ctx,
     passive_table,
 )
+from walker_ros.analysis.sweep import run_chunks
 from walker_ros.core.gait.poincare import passive_gait
 
 
@@ -60,7 +61,9 @@ def beyond_basin(ctx: Ctx) -> None:
                 f"{de[x][1]:+.3f}] (grid extended past both DCLF edges): "
                 f"{(de[x][1] - de[x][0]) / (pe[x][1] - pe[x][0]):.1f} times wider",
                 "an order of magnitude more robust",
-                f"agrees; at the DCLF edges theta' after the push is {after[0]:+.3f} (pull) and "
+                ("agrees" if (de[x][1] - de[x][0]) >= 10 * (pe[x][1] - pe[x][0])
+                 else "disagrees: less than ten times")
+                + f"; at the DCLF edges theta' after the push is {after[0]:+.3f} (pull) and "
                 f"{after[1]:+.3f} (push), grid step {idc[1] - idc[0]:.4f}")  # fmt: skip
 
 
@@ -136,11 +139,13 @@ def beyond_first_passage(ctx: Ctx) -> None:
     kmax = (100, 200) if ctx.quick else (300, 1000)
     fig, ax = style.figure("one", 0.8)
     out = {}
-    for w, role, n, km in (
-        ("passive", "passive", nw[0], kmax[0]),
-        ("dclf", "dclf", nw[1], kmax[1]),
-    ):
-        fps = [studies.random_push_first_passage(w, SLOPE1, float(s), n, km, seed=7) for s in sig]
+    walkers = (("passive", "passive", nw[0], kmax[0]), ("dclf", "dclf", nw[1], kmax[1]))
+    # every (walker, sigma) is independent: one process-pool task each (the passive walker's are
+    # integrated, the slow ones)
+    tasks = [(w, SLOPE1, float(s), n, km, 7) for w, _, n, km in walkers for s in sig]
+    done = dict(zip(tasks, run_chunks(studies.first_passage_task, tasks), strict=True))
+    for w, role, n, km in walkers:
+        fps = [done[(w, SLOPE1, float(s), n, km, 7)] for s in sig]
         m = np.array([fp.mean_first_passage for fp in fps])
         lo = np.array([fp.ci95[0] for fp in fps])
         hi = np.array([fp.ci95[1] for fp in fps])

@@ -21,7 +21,8 @@ from walker_ros.core.sim.scenario import load_scenario
 
 def fig12_changing_slope(ctx: Ctx) -> None:
     """Scenario 2: slope 0.001 -> 0.040 every 5 steps, lambda 0.5, from theta'_0 = -0.5 and -0.1."""
-    fast, _, _ = analysed(ctx, "paper_2_changing_slope", gif=True)
+    # no walk.gif here (100 s of the 5-minute budget; walker_analyze makes it from runs/)
+    fast, _, _ = analysed(ctx, "paper_2_changing_slope")
     slow, _, _ = analysed(ctx, "paper_2_changing_slope_slow")
     fig, (a, b, c) = style.figure("one", 1.45, 3, 1, sharex=True)
     for res, role, lab in ((fast, "dclf", r"$\dot\theta_0 = -0.5$"),

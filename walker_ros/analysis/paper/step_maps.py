@@ -106,17 +106,20 @@ def fig08_eq21_fit(ctx: Ctx) -> None:
 
 
 def eq17_timing(ctx: Ctx) -> None:
-    """Eq. 17 / 19 (step timing): the printed limits give a negative time (no figure)."""
+    """Eq. 17 / 19 (step timing): the printed forms taken literally, against ours (no figure)."""
     g = passive_gait(SLOPE1)
     t1 = time_mid_to_strike(g.theta_dot_mid, g.phi_strike, SLOPE1)
     t2 = time_strike_to_mid(g.theta_dot_mid, g.phi_strike, SLOPE1)
-    printed = -stance_time(g.theta_dot_mid, 0.5 * g.phi_strike, 0.0, SLOPE1)  # 0 -> phi/2 limits
+    # the printed integrands have cos(theta + gamma): the same integrals on the slope -gamma
+    p1 = stance_time(g.theta_dot_mid, 0.5 * g.phi_strike, 0.0, -SLOPE1)
+    p2 = stance_time(g.theta_dot_mid, 0.0, -0.5 * g.phi_strike, -SLOPE1)
     ctx.add(
-        "eq. 17/19 (printed with mirrored limits): step time",
+        "eq. 17/19 as printed: t_mid2strike, t_strike2mid",
         "-",
-        f"{t1:.6f} + {t2:.6f} = {t1 + t2:.6f}; the printed (mirrored) limits give "
-        f"{printed:.6f} for the first part",
+        f"ours (stance integrated): {t1:.6f} + {t2:.6f} = {t1 + t2:.6f}; the printed forms taken "
+        f"literally: {p1:+.6f} (eq. 17) + {p2:+.6f} (eq. 19)",
         f"Garcia's step time {3.8825}",
-        f"agrees with the integrated passive step time {g.step_time:.6f} to "
-        f"{abs(t1 + t2 - g.step_time):.0e} once the limits run from phi/2 to 0",
+        f"disagrees per part: the printed eq. 17 gives {p1:.6f}, ours {t1:.6f} (the two parts "
+        f"swap, step_map.py); the sum {p1 + p2:.6f} agrees with the integrated passive step time "
+        f"{g.step_time:.6f} to {abs(t1 + t2 - g.step_time):.0e}",
     )
