@@ -31,6 +31,8 @@ def build_parser() -> ArgumentParser:
                        formatter_class=argparse.RawDescriptionHelpFormatter)  # fmt: skip
     p.add_argument("--quick", action="store_true", help="small grids (the tests)")
     p.add_argument("--only", help="comma-separated prefixes of the figure functions to run")
+    p.add_argument("--skip", help="comma-separated prefixes of figure functions to leave out (the "
+                   "results file names them)")  # fmt: skip
     p.add_argument("--docs", action="store_true",
                    help="copy the docs figures and results into docs/ (full run)")  # fmt: skip
     p.add_argument("--out", default=os.environ.get("WALKER_PAPER_OUT", str(ROOT / "out" / "paper")),
@@ -50,6 +52,8 @@ def main(argv: list[str] | None = None) -> int:
 
     quick = args.quick or os.environ.get("WALKER_PAPER_QUICK") == "1"
     todo = registry.select(args.only.split(",") if args.only else None)
+    skipped = [f.__name__ for f in registry.select(args.skip.split(","))] if args.skip else []
+    todo = [f for f in todo if f.__name__ not in skipped]
     if not todo:
         p.error(f"--only {args.only!r} names no figure function")
     if args.docs and (quick or args.only):
@@ -60,7 +64,7 @@ def main(argv: list[str] | None = None) -> int:
         spent = registry.run(ctx, todo)
         md = paper_md(ctx.rows, ctx.sections, quick)
         (out / "paper.md").write_text(md)
-        results = write_results(out / RESULTS_FILE, ctx.rows, ctx.sections, quick)
+        results = write_results(out / RESULTS_FILE, ctx.rows, ctx.sections, quick, skipped)
         if args.docs:
             for dst, src in registry.DOCS.items():
                 shutil.copyfile(out / src, ROOT / "docs" / dst)

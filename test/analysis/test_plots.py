@@ -5,6 +5,7 @@ PDF, and the disturbance marks come from the data."""
 from __future__ import annotations
 
 import matplotlib
+import numpy as np
 
 matplotlib.use("Agg")
 
@@ -54,3 +55,20 @@ def test_marks_come_from_the_impulse_column(tmp_path):
     assert plots.disturbance_steps(run) == [0, 3]
     assert plots.slope_change_steps(run) == []
     assert [w[0] for w in plots.walk_windows(run)] == [0, 1]
+
+
+def test_stick_figure_panels_are_drawn_the_same_size():
+    """Equal-aspect panels of different extents (a steep window beside a flat one) come out with
+    the same spans and, once drawn, the same box size (Fig. 14 and 15)."""
+    fig, axes = style.figure("two", 0.36, 1, 3)
+    for ax, (w, h) in zip(axes, ((1.2, 1.0), (2.5, 1.0), (1.2, 1.6)), strict=True):
+        ax.plot([0, w], [0, h])
+        ax.set_xlim(0, w)
+        ax.set_ylim(0, h)
+        ax.set_aspect("equal", adjustable="box")
+    plots.same_window_size(axes)
+    spans = {(round(np.ptp(a.get_xlim()), 9), round(np.ptp(a.get_ylim()), 9)) for a in axes}
+    assert spans == {(2.5, 1.6)}
+    fig.canvas.draw()
+    sizes = {(round(a.get_position().width, 4), round(a.get_position().height, 4)) for a in axes}
+    assert len(sizes) == 1, sizes

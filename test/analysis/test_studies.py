@@ -132,3 +132,35 @@ def test_first_passage_counts_falls_and_censors_survivors():
     assert np.array_equal(fp.steps_walked, again.steps_walked)
     p = studies.random_push_first_passage("passive", SLOPE, 0.08, 5, 20, seed=3)
     assert p.falls == 5 and p.mean_first_passage < fp.mean_first_passage
+
+
+def test_the_state_basin_against_dop853_and_the_energy_of_the_stance():
+    """The (theta, theta') basin after a strike: inside and outside starts of the passive basin
+    checked by an independent DOP853 integration of the same strides; the DCLF basin's first half
+    step checked against the stance energy (a start that cannot reach mid-stance is outside)."""
+    from reference_dop853 import stride_n
+
+    g = passive_gait(SLOPE)
+    th = np.linspace(g.theta - 0.03, g.theta + 0.06, 10)
+    thd = np.linspace(g.theta_dot - 0.06, g.theta_dot + 0.02, 9)
+    b = studies.state_basin(SLOPE, th, thd, steps=20)
+    assert b.passive.any() and (~b.passive).any() and b.dclf.sum() > b.passive.sum()
+    fp = np.array(b.fixed_point)
+    checked = 0
+    for i, j in zip(*np.nonzero(b.passive), strict=True):
+        x = stride_n(np.array([th[i], thd[j]]), SLOPE, 20)
+        assert np.max(np.abs(x - fp)) < 1e-3, (th[i], thd[j])
+        checked += 1
+    assert checked >= 3
+    outside = 0  # (DOP853 has no eq. 9 check: a start refused for lifting off may converge there)
+    for i, j in list(zip(*np.nonzero(~b.passive), strict=True))[:8]:
+        try:
+            x = stride_n(np.array([th[i], thd[j]]), SLOPE, 20)
+        except (RuntimeError, ValueError):  # no mid-stance or no strike: it falls
+            outside += 1
+            continue
+        outside += int(not (np.all(np.isfinite(x)) and np.max(np.abs(x - fp)) < 1e-3))
+    assert outside >= 4
+    # too slow to reach mid-stance: theta'^2 < 2 (cos(slope) - cos(theta - slope))
+    slow = studies.state_basin(SLOPE, np.array([0.3]), np.array([-0.02, 0.01]))
+    assert not slow.dclf.any() and not slow.passive.any()

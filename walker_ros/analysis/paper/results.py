@@ -58,9 +58,19 @@ def paper_md(rows: list[Row], sections: list[str], quick: bool) -> str:
     return "\n".join(md) + "\n"
 
 
-def write_results(path: Path, rows: list[Row], sections: list[str], quick: bool) -> Path:
-    """The results file: every row and section of a run."""
-    data = {"quick": quick, "rows": [asdict(r) for r in rows], "sections": sections}
+def write_results(
+    path: Path, rows: list[Row], sections: list[str], quick: bool, skipped: list[str] | None = None
+) -> Path:
+    """The results file: every row and section of a run, and the figures it left out."""
+    secs = list(sections)
+    if skipped:
+        secs.append(
+            "Not in this results file (left out with `scripts/paper.py --skip`): "
+            + ", ".join(f"`{s}`" for s in skipped)
+            + ". Run `make paper` for them."
+        )
+    data = {"quick": quick, "skipped": list(skipped or []), "rows": [asdict(r) for r in rows],
+            "sections": secs}  # fmt: skip
     path.write_text(json.dumps(data, indent=1, ensure_ascii=False) + "\n")
     return path
 
