@@ -93,11 +93,12 @@ def fig13_foot_clearance(ctx: Ctx) -> None:
     )
     f = style.save(fig, ctx.out / "fig13_foot_clearance")
     paper = {"paper_2_changing_slope": "dips shown", "paper_2_changing_slope_slow": "no dips"}
-    for name, lab, res, dips in found:
+    for name, lab, res, _drawn_dips in found:
         mc = min(r.min_foot_clearance for r in res.rows if not math.isnan(r.min_foot_clearance))
         s = res.summary
         start = lab.replace("$", "").replace("\\dot\\theta_0", "theta'_0")
-        agree = (dips > 0) == (name == "paper_2_changing_slope")
+        n_dip = s["steps_with_foot_dip"]
+        agree = (n_dip > 0) == (name == "paper_2_changing_slope")
         ctx.add(
             f"Fig. 13: clearance, scenario 2, {start}",
             f.name,
@@ -106,7 +107,7 @@ def fig13_foot_clearance(ctx: Ctx) -> None:
             f"{mc:.4f} l (the strike guard fires only from above, so the model lets it pass)",
             paper[name],
             ("agrees" if agree else "disagrees")
-            + (f": {dips} dipping steps" if dips else ": no dip")
+            + (f": {n_dip} steps dip" if n_dip else ": no dip")
             + " (the paper's cubic swing of sec. 3.3)",
         )
 

@@ -117,7 +117,7 @@ def eq17_timing(ctx: Ctx) -> None:
         "eq. 17/19 as printed: t_mid2strike, t_strike2mid",
         "-",
         f"ours (stance integrated): {t1:.6f} + {t2:.6f} = {t1 + t2:.6f}; the printed forms taken "
-        f"literally: {p1:+.6f} (eq. 17) + {p2:+.6f} (eq. 19)",
+        f"literally: {p1:.6f} (eq. 17) + {p2:.6f} (eq. 19)",
         f"Garcia's step time {3.8825}",
         f"disagrees per part: the printed eq. 17 gives {p1:.6f}, ours {t1:.6f} (the two parts "
         f"swap, step_map.py); the sum {p1 + p2:.6f} agrees with the integrated passive step time "
