@@ -64,8 +64,8 @@ def fig05_steps_to_converge(ctx: Ctx) -> None:
         c.plot(td0, 2 * np.log(e / TOL) / -np.log(1 - lm), color=style.lambda_color(lm), ls="-")
         c.plot(td0, 2 * np.log(e / TOL) / lm, color=style.lambda_color(lm), ls="--")
         n = td_meas.size
-        res = batch.walk_downhill(td_meas, np.full(n, ref), np.full(n, g.phi_strike), SLOPE1,
-                                  np.full(n, lm), 120)  # fmt: skip
+        res = batch.walk_downhill(td_meas, np.full(n, ref), np.full(n, g.phi_strike),
+                                  np.full(n, SLOPE1), np.full(n, lm), 120)  # fmt: skip
         meas = batch.steps_to_converge(res.theta_dot_mid, np.full(n, ref), TOL)
         ok = meas >= 0
         c.plot(td_meas[ok], meas[ok], ls="none", marker=style.lambda_marker(lm), mfc="white",
@@ -108,10 +108,10 @@ def fig05_steps_to_converge(ctx: Ctx) -> None:
     style.panel_letters([a, b, c, d])
     f = style.save(fig, ctx.out / "fig05_steps_to_converge")
     # rows: the two formulas at the paper's lambdas for one start, and the push of scenario 1
-    e0 = abs(-0.3 - ref)
+    e_start = abs(-0.3 - ref)
     txt = ", ".join(
-        f"lambda {lm}: {steps_to_converge(e0, TOL, lm)[1]:.1f} (eq. 15) vs "
-        f"{steps_to_converge(e0, TOL, lm)[0]:.1f} (eq. 13)"
+        f"lambda {lm}: {steps_to_converge(e_start, TOL, lm)[1]:.1f} (eq. 15) vs "
+        f"{steps_to_converge(e_start, TOL, lm)[0]:.1f} (eq. 13)"
         for lm in LAMBDAS
     )
     ctx.add("Fig. 5: k(lambda, theta'_0) to 0.005 (eq. 15)", f.name,

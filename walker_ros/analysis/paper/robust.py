@@ -31,9 +31,9 @@ def beyond_basin(ctx: Ctx) -> None:
     idc = np.linspace(-0.12, 1.2, 67 if ctx.quick else 265)
     rows = studies.basin_rows(slopes, ip, idc, 15, 0.5)
     pe, de = studies.basin_edges(rows, "passive"), studies.basin_edges(rows, "dclf")
-    for s, (lo, hi) in de.items():
+    for slope, (lo, hi) in de.items():
         if hi >= idc[-1] or lo <= idc[0]:
-            raise RuntimeError(f"the DCLF basin at slope {s} reaches the grid edge: extend it")
+            raise RuntimeError(f"the DCLF basin at slope {slope} reaches the grid edge: extend it")
     s = np.array(sorted(pe))
     plo, phi_ = np.array([pe[x][0] for x in s]), np.array([pe[x][1] for x in s])
     dlo, dhi = np.array([de[x][0] for x in s]), np.array([de[x][1] for x in s])
