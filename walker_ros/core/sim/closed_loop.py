@@ -34,7 +34,7 @@ from walker_ros.core.control.slope_estimator import (
     SlopeEstimatorParams,
     measurement_variance_for,
 )
-from walker_ros.core.control.stance_speed import HalfStanceSamples, fuse
+from walker_ros.core.control.stance_filter import FilterParams, StanceSwingFilter
 from walker_ros.core.control.swing_constraint import start_swing_state
 from walker_ros.core.control.swing_control import SwingController, SwingControlParams
 from walker_ros.core.dynamics.energy import cost_of_transport, push_off_work
@@ -62,7 +62,6 @@ from walker_ros.core.sim.runner import ContactReport, SimRunner, StrikeReport
 from walker_ros.core.sim.scenario import Scenario
 from walker_ros.core.sim.sensors import VELOCITY_NOISE_FACTOR, SensorModel, SiJoints
 
-STANCE_FIT_GATE_SIGMA = 3.0  # a velocity sample this far from the stance fit: a push
 
 
 def control_tick(control_rate_hz: float, leg_length_m: float, gravity_m_s2: float) -> float:
@@ -203,10 +202,10 @@ def run_scenario(
             est_params, measurement_variance=measurement_variance_for(cfg.sensor_noise_std_rad)
         )
     estimator = SlopeEstimator(est_params)
-    # with sensor noise: theta' and the slope from the angle samples of each half stance
-    # (stance_speed.py); without noise the samples themselves
+    # with sensor noise: the controllers read the Kalman filter of the walker's state over every
+    # tick (stance_filter.py); without noise the samples themselves
     noisy = cfg.sensor_noise_std_rad > 0.0
-    half_stance = HalfStanceSamples(cfg.sensor_noise_std_rad)
+    state_filter = StanceSwingFilter(FilterParams(cfg.sensor_noise_std_rad)) if noisy else None
     rate_variance = (VELOCITY_NOISE_FACTOR * cfg.sensor_noise_std_rad) ** 2
     supervisor = GaitSupervisor(supervisor_params_for(scn, cfg))
     swing = SwingController(replace(cfg.swing, planner=scn.swing_planner))
@@ -241,22 +240,27 @@ def run_scenario(
             if isinstance(out, TickOut):
                 req = out.request
                 measured = joints.as_read(req.measured)
-                if noisy:
-                    half_stance.add(req.time, measured.theta)
+                if state_filter is not None and state_filter.ready:
+                    measured = state_filter.tick(req.time, measured)
                 tau = swing.torque(req.time, cfg.tick, measured) if controlled else 0.0
+                if state_filter is not None:
+                    state_filter.hold(tau)
                 plan_step = swing.plan.step if swing.plan is not None else -1
                 torque = (req.tick, plan_step, swing.active, tau)
                 if on_tick is not None:
                     on_tick(req.tick, req.time, req.state, tau)
             elif isinstance(out, MidStanceOut):
                 ev, meas = out.report.event, out.report.measured
-                if noisy:
-                    fit = half_stance.fit(ev.time, estimator.estimate.slope_rad)
-                    if fit is not None and estimator.estimate.step >= 0:
-                        estimator.update_from_stance(ev.step, fit.slope_rad, fit.slope_variance)
-                    td_fit = fuse(fit, meas.theta_dot, rate_variance, STANCE_FIT_GATE_SIGMA)
-                    meas = meas._replace(theta_dot=td_fit)
-                    half_stance.reset()  # the samples to the contact start here (after any push)
+                if state_filter is not None:
+                    if not state_filter.ready:
+                        est0 = estimator.estimate
+                        state_filter.start(ev.time, meas, est0.slope_rad, est0.variance)
+                    else:
+                        td_mid = state_filter.mid_stance(ev.time, meas)
+                        stance_slope = state_filter.slope_measurement()
+                        if stance_slope is not None and estimator.estimate.step >= 0:
+                            estimator.update_from_stance(ev.step, *stance_slope)
+                        meas = state_filter.state()._replace(theta_dot=td_mid)
                 if on_mid_stance is not None:
                     on_mid_stance(ev)
                 if rows:
@@ -310,11 +314,12 @@ def run_scenario(
             elif isinstance(out, ContactReport):
                 contact = out.event
                 theta_dot_before = out.theta_dot_measured
-                if noisy:
-                    fit = half_stance.fit(contact.time, estimator.estimate.slope_rad)
-                    theta_dot_before = fuse(
-                        fit, theta_dot_before, rate_variance, STANCE_FIT_GATE_SIGMA
-                    )
+                if state_filter is not None and state_filter.ready:
+                    # the filter's prediction and the contact's rate sample, variance-weighted
+                    pred = state_filter.at(contact.time).theta_dot
+                    p_var = state_filter.theta_dot_variance
+                    w = p_var / (p_var + rate_variance)
+                    theta_dot_before = pred + w * (theta_dot_before - pred)
                 est = estimator.update(
                     contact.step, out.phi_measured, out.stance_angle_to_gravity_measured
                 )
@@ -331,11 +336,15 @@ def run_scenario(
             elif isinstance(out, StrikeReport):
                 strike = out.event
                 swing.on_strike(strike.time)
-                half_stance.reset()  # a new stance
                 if estimator.estimate.step != strike.step:  # not measured at its contact
                     estimator.update(
                         strike.step, out.phi_measured, out.stance_angle_to_gravity_measured
                     )
+                if state_filter is not None and state_filter.ready:
+                    # through the impact with the push-off the controllers chose, onto the slope
+                    # the estimator now has
+                    new = estimator.estimate
+                    state_filter.strike(strike.time, strike.push_off, new.slope_rad, new.variance)
                 last_phi = out.phi_measured
                 row = rows[-1]
                 row.phi_strike = strike.before.phi

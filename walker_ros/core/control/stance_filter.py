@@ -1,0 +1,277 @@
+"""A Kalman filter of the whole walker state over every control tick (for noisy sensors).
+
+The model is the one the simulator integrates (eq. 4, swing-leg mass -> 0), with the hip torque the
+controller itself held over each tick, so the only unknowns are the sensor noise, the slope and
+pushes. The state is
+
+    x = (alpha, theta', phi, phi', gamma),   alpha = theta - gamma (the stance leg's angle to
+                                             gravity), gamma the slope under the stance foot,
+
+with the dynamics (eq. 4 written in alpha; gamma is constant over a stance)
+
+    alpha'' = sin(alpha),
+    phi''   = sin(phi) (theta'^2 - cos(alpha)) + sin(alpha) - tau,     gamma' = 0,
+
+and the measurement model of ``core/sim/sensors.py``: z = (theta, theta', phi, phi') + noise with
+standard deviations (sigma, 10 sigma, sigma, 10 sigma), theta = alpha + gamma. This is the extended
+Kalman filter (Jazwinski 1970, ch. 8; Simon, "Optimal State Estimation" 2006, sec. 13.2): the
+prediction integrates the model over the tick (RK4 with the held torque), the covariance goes
+through the model's Jacobian F = I + A dt + (A dt)^2 / 2 (A = df/dx at the tick start), and each
+tick's measurement is the linear update with H = [[1,0,0,0,1], I4 rows of theta', phi, phi'].
+
+The slope is observable within a stance from the curvature of theta(t) (theta'' = sin(theta -
+gamma)); the filter estimates it with its variance, as ``stance_speed``'s least-squares fit of a
+half stance does, but recursively and across the whole step.
+
+Events the filter is told about:
+
+- **heel strike** (eq. 6-8, with the push-off P the controller commanded; the rest of its tick
+  runs without hip torque, as the simulator's step torque program ends at the strike): alpha+ = alpha- - phi-
+  (the angle to gravity is continuous across a slope change), theta'+ = theta'- cos(phi-) +
+  P sin(phi-), phi+ = -phi-, phi'+ = (1 - cos(phi-)) theta'+; the covariance through the map's
+  Jacobian, and the new slope from the slope estimator (its estimate and variance);
+- **mid-stance**: a hip impulse may have been applied there (a push: theta' -= I cos(alpha),
+  phi' -= I cos(alpha) (1 - cos(phi)), ``impact.hip_impulse``), which changes the rates only. The
+  rate sample right after it is the only measurement of the push (std 10 sigma), so the mid-stance
+  speed the controller takes is the filter's prediction updated with that sample, unless the sample
+  is more than ``gate_sigma`` standard deviations off it (then a push is taken and the sample
+  counts with the push variance as prior); in both cases the push variance is added to theta' (and
+  phi') after the update, so that a push too small to be seen in one sample is picked up by the
+  angle samples of the following ticks.
+
+Without noise the filter is not used (the loop reads the sensors directly): noise-free runs are
+unchanged.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from walker_ros.core.dynamics.state import WalkerState
+
+RATE_NOISE_FACTOR = 10.0  # rate noise std per angle noise std (sensors.VELOCITY_NOISE_FACTOR)
+PUSH_STD = 0.03  # prior std of an unseen hip impulse at mid-stance (M sqrt(g l) units)
+GATE_SIGMA = 3.0  # a mid-stance rate sample this far from the prediction: a push
+_H = np.array(
+    [
+        [1.0, 0.0, 0.0, 0.0, 1.0],
+        [0.0, 1.0, 0.0, 0.0, 0.0],
+        [0.0, 0.0, 1.0, 0.0, 0.0],
+        [0.0, 0.0, 0.0, 1.0, 0.0],
+    ]
+)
+
+
+def _f(a: float, ad: float, p: float, pd: float, tau: float) -> tuple[float, float, float, float]:
+    """(alpha', alpha'', phi', phi'') of eq. 4 in alpha = theta - gamma."""
+    sa = math.sin(a)
+    return ad, sa, pd, math.sin(p) * (ad * ad - math.cos(a)) + sa - tau
+
+
+def propagate(
+    a: float, ad: float, p: float, pd: float, tau: float, h: float, substeps: int = 2
+) -> tuple[float, float, float, float]:
+    """RK4 of the model over ``h`` with ``tau`` held."""
+    dt = h / substeps
+    for _ in range(substeps):
+        k1 = _f(a, ad, p, pd, tau)
+        k2 = _f(a + 0.5 * dt * k1[0], ad + 0.5 * dt * k1[1], p + 0.5 * dt * k1[2],
+                pd + 0.5 * dt * k1[3], tau)  # fmt: skip
+        k3 = _f(a + 0.5 * dt * k2[0], ad + 0.5 * dt * k2[1], p + 0.5 * dt * k2[2],
+                pd + 0.5 * dt * k2[3], tau)  # fmt: skip
+        k4 = _f(a + dt * k3[0], ad + dt * k3[1], p + dt * k3[2], pd + dt * k3[3], tau)
+        a += dt / 6.0 * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0])
+        ad += dt / 6.0 * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1])
+        p += dt / 6.0 * (k1[2] + 2.0 * k2[2] + 2.0 * k3[2] + k4[2])
+        pd += dt / 6.0 * (k1[3] + 2.0 * k2[3] + 2.0 * k3[3] + k4[3])
+    return a, ad, p, pd
+
+
+def _jacobian(a: float, ad: float, p: float) -> np.ndarray:
+    """A = df/dx of the model at (alpha, theta', phi) (gamma does not enter: alpha does)."""
+    sa, ca, sp = math.sin(a), math.cos(a), math.sin(p)
+    return np.array(
+        [
+            [0.0, 1.0, 0.0, 0.0, 0.0],
+            [ca, 0.0, 0.0, 0.0, 0.0],
+            [0.0, 0.0, 0.0, 1.0, 0.0],
+            [sp * sa + ca, 2.0 * sp * ad, math.cos(p) * (ad * ad - ca), 0.0, 0.0],
+            [0.0, 0.0, 0.0, 0.0, 0.0],
+        ]
+    )
+
+
+@dataclass(frozen=True)
+class FilterParams:
+    angle_noise_std: float  # sigma of one angle sample (rad); rates 10 sigma
+    push_std: float = PUSH_STD
+    gate_sigma: float = GATE_SIGMA
+    # model error per unit time (torque timing, the integrator): a small random walk on the rates
+    rate_process_std: float = 1e-5
+
+
+class StanceSwingFilter:
+    """The extended Kalman filter of the module docstring. Time runs with the simulator's; call
+    ``tick`` at each control tick with the measured state (before choosing its torque), then
+    ``hold`` with the torque chosen; ``mid_stance``, ``contact`` and ``strike`` at those reports."""
+
+    def __init__(self, params: FilterParams) -> None:
+        if not params.angle_noise_std > 0.0:
+            raise ValueError("the filter needs a sensor noise > 0")
+        self.params = params
+        s = params.angle_noise_std
+        r = RATE_NOISE_FACTOR * s
+        self._r = np.diag([s * s, r * r, s * s, r * r])
+        self.x: np.ndarray | None = None  # (alpha, theta', phi, phi', gamma)
+        self.cov = np.zeros((5, 5))
+        self.time = 0.0
+        self.tau = 0.0  # the torque held from ``time`` on
+        self._slope_prior = (0.0, math.inf)  # the slope prior the stance started with
+
+    # -- helpers -------------------------------------------------------------------------------
+    @property
+    def ready(self) -> bool:
+        return self.x is not None
+
+    def state(self) -> WalkerState:
+        """The estimate as a measured joint state (theta relative to the estimated slope)."""
+        assert self.x is not None
+        a, ad, p, pd, g = (float(v) for v in self.x)
+        return WalkerState(a + g, ad, p, pd)
+
+    @property
+    def slope_rad(self) -> float:
+        assert self.x is not None
+        return float(self.x[4])
+
+    @property
+    def slope_variance(self) -> float:
+        return float(self.cov[4, 4])
+
+    @property
+    def theta_dot_variance(self) -> float:
+        return float(self.cov[1, 1])
+
+    def start(self, time: float, z: WalkerState, slope_rad: float, slope_variance: float) -> None:
+        """Initialise from one measurement (its noise as the covariance) and a slope prior."""
+        self.x = np.array([z.theta - slope_rad, z.theta_dot, z.phi, z.phi_dot, slope_rad])
+        cov = np.zeros((5, 5))
+        cov[:4, :4] = self._r
+        cov[0, 0] += slope_variance  # alpha = theta - gamma
+        cov[0, 4] = cov[4, 0] = -slope_variance
+        cov[4, 4] = slope_variance
+        self.cov = cov
+        self.time = time
+        self._slope_prior = (slope_rad, slope_variance)
+
+    def slope_measurement(self) -> tuple[float, float] | None:
+        """What this stance's motion alone says of its slope, (mean, variance): the filter's
+        slope with the prior it started the stance with divided out (Gaussian: the information
+        1 / variance adds), so that the slope estimator can fuse it as an independent
+        measurement; None while the motion has added (almost) nothing."""
+        m0, v0 = self._slope_prior
+        v = self.slope_variance
+        info = 1.0 / v - (1.0 / v0 if math.isfinite(v0) and v0 > 0.0 else 0.0)
+        if not info > 1e-6 / v:
+            return None
+        var = 1.0 / info
+        prior_info = 1.0 / v0 if math.isfinite(v0) and v0 > 0.0 else 0.0
+        return var * (self.slope_rad / v - m0 * prior_info), var
+
+    def predict(self, time: float) -> None:
+        """Propagate to ``time`` with the held torque."""
+        assert self.x is not None
+        h = time - self.time
+        if h <= 0.0:
+            return
+        a, ad, p, pd, g = (float(v) for v in self.x)
+        big_a = _jacobian(a, ad, p) * h
+        f = np.eye(5) + big_a + 0.5 * big_a @ big_a
+        n = max(1, int(math.ceil(h / 0.008)))
+        a, ad, p, pd = propagate(a, ad, p, pd, self.tau, h, n)
+        self.x = np.array([a, ad, p, pd, g])
+        q = self.params.rate_process_std**2 * h
+        cov = f @ self.cov @ f.T
+        cov[1, 1] += q
+        cov[3, 3] += q
+        self.cov = cov
+        self.time = time
+
+    def _update(self, z: WalkerState) -> None:
+        assert self.x is not None
+        y = np.array([z.theta, z.theta_dot, z.phi, z.phi_dot]) - _H @ self.x
+        ph = self.cov @ _H.T
+        s = _H @ ph + self._r
+        k = np.linalg.solve(s, ph.T).T
+        self.x = self.x + k @ y
+        ikh = np.eye(5) - k @ _H
+        self.cov = ikh @ self.cov @ ikh.T + k @ self._r @ k.T  # Joseph form
+
+    # -- the loop's calls ----------------------------------------------------------------------
+    def tick(self, time: float, z: WalkerState) -> WalkerState:
+        """The estimate at a control tick from its measurement."""
+        self.predict(time)
+        self._update(z)
+        return self.state()
+
+    def hold(self, tau: float) -> None:
+        """The torque held from now to the next tick."""
+        self.tau = tau
+
+    def mid_stance(self, time: float, z: WalkerState) -> float:
+        """The mid-stance speed (module docstring: prediction and the sample, gated for a
+        push); afterwards theta' and phi' carry the push variance."""
+        assert self.x is not None
+        self.predict(time)
+        push_var = self.params.push_std**2
+        innovation = z.theta_dot - float(self.x[1])
+        gate = self.params.gate_sigma
+        c = math.cos(float(self.x[0]))
+        w = 1.0 - math.cos(float(self.x[2]))  # phi' changes by (1 - cos(phi)) of theta'
+        inflate = np.zeros((5, 5))
+        inflate[1, 1] = push_var * c * c
+        inflate[1, 3] = inflate[3, 1] = push_var * c * c * w
+        inflate[3, 3] = push_var * c * c * w * w
+        if innovation * innovation > gate * gate * (self.cov[1, 1] + self._r[1, 1]):
+            self.cov = self.cov + inflate
+            self._update(z)
+            return float(self.x[1])
+        self._update(z)
+        speed = float(self.x[1])
+        self.cov = self.cov + inflate
+        return speed
+
+    def at(self, time: float) -> WalkerState:
+        """The prediction at ``time`` (a contact, between ticks), without a measurement."""
+        self.predict(time)
+        return self.state()
+
+    def strike(
+        self, time: float, push_off: float, new_slope_rad: float, new_slope_variance: float
+    ) -> None:
+        """Through the heel strike (eq. 6-8 in alpha) onto the new stance's slope."""
+        assert self.x is not None
+        self.predict(time)
+        a, ad, p, _, _ = (float(v) for v in self.x)
+        cp, sp = math.cos(p), math.sin(p)
+        ad_p = ad * cp + push_off * sp
+        dad_dp = -ad * sp + push_off * cp
+        # Jacobian of (alpha+, theta'+, phi+, phi'+) in (alpha-, theta'-, phi-, phi'-)
+        j = np.array(
+            [
+                [1.0, 0.0, -1.0, 0.0],
+                [0.0, cp, dad_dp, 0.0],
+                [0.0, 0.0, -1.0, 0.0],
+                [0.0, (1.0 - cp) * cp, sp * ad_p + (1.0 - cp) * dad_dp, 0.0],
+            ]
+        )
+        cov = np.zeros((5, 5))
+        cov[:4, :4] = j @ self.cov[:4, :4] @ j.T
+        cov[4, 4] = new_slope_variance
+        self.cov = cov
+        self.x = np.array([a - p, ad_p, -p, (1.0 - cp) * ad_p, new_slope_rad])
+        self._slope_prior = (new_slope_rad, new_slope_variance)
+        self.tau = 0.0  # the simulator holds no torque for the rest of the strike's tick
