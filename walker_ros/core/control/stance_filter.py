@@ -29,15 +29,23 @@ Events the filter is told about:
   runs without hip torque, as the simulator's step torque program ends at the strike): alpha+ = alpha- - phi-
   (the angle to gravity is continuous across a slope change), theta'+ = theta'- cos(phi-) +
   P sin(phi-), phi+ = -phi-, phi'+ = (1 - cos(phi-)) theta'+; the covariance through the map's
-  Jacobian, and the new slope from the slope estimator (its estimate and variance);
+  Jacobian, and the new slope from the slope estimator (its estimate, its variance plus that of a
+  possible slope change, ``slope_change_std``: the new slope is then learnt from the motion);
 - **mid-stance**: a hip impulse may have been applied there (a push: theta' -= I cos(alpha),
   phi' -= I cos(alpha) (1 - cos(phi)), ``impact.hip_impulse``), which changes the rates only. The
   rate sample right after it is the only measurement of the push (std 10 sigma), so the mid-stance
   speed the controller takes is the filter's prediction updated with that sample, unless the sample
-  is more than ``gate_sigma`` standard deviations off it (then a push is taken and the sample
-  counts with the push variance as prior); in both cases the push variance is added to theta' (and
-  phi') after the update, so that a push too small to be seen in one sample is picked up by the
-  angle samples of the following ticks.
+  is more than ``gate_sigma`` standard deviations off it (then a push is taken: the sample counts
+  with the push variance added to the prior of theta' and phi'). Otherwise a second filter, the
+  push hypothesis (the same prior with the push variance), runs beside the no-push one until the
+  strike, and the log Bayes factor of the two (the sum of their innovations' log-likelihoods,
+  Kass & Raftery 1995) decides: above ``push_log_bayes`` (3: strong evidence) the push hypothesis
+  replaces the estimate. A push too small for one rate sample is so seen by the angle samples of
+  the following ticks, while without a push the estimate keeps the precision of the whole stance
+  (adding the push variance to the one filter would make the next rate samples count as if the
+  speed were unknown: errors of 6e-3 right after mid-stance, as much as one sample's noise, in
+  the swing's leg pass). Known jump time, two hypotheses: a special case of the multiple-model
+  filter (Magill 1965; Bar-Shalom, Li and Kirubarajan 2001, ch. 11).
 
 Without noise the filter is not used (the loop reads the sensors directly): noise-free runs are
 unchanged.
@@ -55,6 +63,8 @@ from walker_ros.core.dynamics.state import WalkerState
 RATE_NOISE_FACTOR = 10.0  # rate noise std per angle noise std (sensors.VELOCITY_NOISE_FACTOR)
 PUSH_STD = 0.03  # prior std of an unseen hip impulse at mid-stance (M sqrt(g l) units)
 GATE_SIGMA = 3.0  # a mid-stance rate sample this far from the prediction: a push
+PUSH_LOG_BAYES = 3.0  # log Bayes factor above which the push hypothesis is taken (FilterParams)
+SLOPE_CHANGE_STD = 0.02  # rad: prior std of the slope change at a strike (FilterParams)
 _H = np.array(
     [
         [1.0, 0.0, 0.0, 0.0, 1.0],
@@ -109,8 +119,13 @@ class FilterParams:
     angle_noise_std: float  # sigma of one angle sample (rad); rates 10 sigma
     push_std: float = PUSH_STD
     gate_sigma: float = GATE_SIGMA
+    push_log_bayes: float = PUSH_LOG_BAYES
     # model error per unit time (torque timing, the integrator): a small random walk on the rates
     rate_process_std: float = 1e-5
+    # prior std of a slope change at a strike: the strike's geometric slope (slope_estimator.py)
+    # measures the chord between the feet, which misses a change of slope under the new stance
+    # foot, so the new stance's slope is learnt from its own motion
+    slope_change_std: float = SLOPE_CHANGE_STD
 
 
 class StanceSwingFilter:
@@ -130,6 +145,8 @@ class StanceSwingFilter:
         self.time = 0.0
         self.tau = 0.0  # the torque held from ``time`` on
         self._slope_prior = (0.0, math.inf)  # the slope prior the stance started with
+        self._pushed: StanceSwingFilter | None = None  # the push hypothesis since mid-stance
+        self._log_bayes = 0.0  # its log Bayes factor against no push
 
     # -- helpers -------------------------------------------------------------------------------
     @property
@@ -200,7 +217,9 @@ class StanceSwingFilter:
         self.cov = cov
         self.time = time
 
-    def _update(self, z: WalkerState) -> None:
+    def _update(self, z: WalkerState) -> float:
+        """The measurement update; returns the log-likelihood of ``z`` under the prediction
+        (Gaussian innovation, without the constant)."""
         assert self.x is not None
         y = np.array([z.theta, z.theta_dot, z.phi, z.phi_dot]) - _H @ self.x
         ph = self.cov @ _H.T
@@ -209,17 +228,34 @@ class StanceSwingFilter:
         self.x = self.x + k @ y
         ikh = np.eye(5) - k @ _H
         self.cov = ikh @ self.cov @ ikh.T + k @ self._r @ k.T  # Joseph form
+        return -0.5 * (float(y @ np.linalg.solve(s, y)) + math.log(np.linalg.det(s)))
+
+    def _copy(self) -> StanceSwingFilter:
+        other = StanceSwingFilter(self.params)
+        other.x = None if self.x is None else self.x.copy()
+        other.cov = self.cov.copy()
+        other.time, other.tau, other._slope_prior = self.time, self.tau, self._slope_prior
+        return other
 
     # -- the loop's calls ----------------------------------------------------------------------
     def tick(self, time: float, z: WalkerState) -> WalkerState:
         """The estimate at a control tick from its measurement."""
         self.predict(time)
-        self._update(z)
+        ll = self._update(z)
+        alt = self._pushed
+        if alt is not None:
+            alt.predict(time)
+            self._log_bayes += alt._update(z) - ll
+            if self._log_bayes > self.params.push_log_bayes:  # the push is seen: take it
+                self.x, self.cov = alt.x, alt.cov
+                self._pushed = None
         return self.state()
 
     def hold(self, tau: float) -> None:
         """The torque held from now to the next tick."""
         self.tau = tau
+        if self._pushed is not None:
+            self._pushed.tau = tau
 
     def mid_stance(self, time: float, z: WalkerState) -> float:
         """The mid-stance speed (module docstring: prediction and the sample, gated for a
@@ -235,14 +271,16 @@ class StanceSwingFilter:
         inflate[1, 1] = push_var * c * c
         inflate[1, 3] = inflate[3, 1] = push_var * c * c * w
         inflate[3, 3] = push_var * c * c * w * w
+        self._pushed = None
         if innovation * innovation > gate * gate * (self.cov[1, 1] + self._r[1, 1]):
             self.cov = self.cov + inflate
             self._update(z)
             return float(self.x[1])
-        self._update(z)
-        speed = float(self.x[1])
-        self.cov = self.cov + inflate
-        return speed
+        pushed = self._copy()
+        pushed.cov = pushed.cov + inflate
+        self._log_bayes = pushed._update(z) - self._update(z)
+        self._pushed = pushed
+        return float(self.x[1])
 
     def at(self, time: float) -> WalkerState:
         """The prediction at ``time`` (a contact, between ticks), without a measurement."""
@@ -254,6 +292,7 @@ class StanceSwingFilter:
     ) -> None:
         """Through the heel strike (eq. 6-8 in alpha) onto the new stance's slope."""
         assert self.x is not None
+        self._pushed = None  # no push seen by the strike: none (or too small to matter)
         self.predict(time)
         a, ad, p, _, _ = (float(v) for v in self.x)
         cp, sp = math.cos(p), math.sin(p)
@@ -270,8 +309,9 @@ class StanceSwingFilter:
         )
         cov = np.zeros((5, 5))
         cov[:4, :4] = j @ self.cov[:4, :4] @ j.T
-        cov[4, 4] = new_slope_variance
+        slope_var = new_slope_variance + self.params.slope_change_std**2
+        cov[4, 4] = slope_var
         self.cov = cov
         self.x = np.array([a - p, ad_p, -p, (1.0 - cp) * ad_p, new_slope_rad])
-        self._slope_prior = (new_slope_rad, new_slope_variance)
+        self._slope_prior = (new_slope_rad, slope_var)
         self.tau = 0.0  # the simulator holds no torque for the rest of the strike's tick
