@@ -208,6 +208,76 @@ def terrain_chunk(c: TerrainChunk) -> tuple:
     return tuple(out)
 
 
+# -- sensor noise ------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class NoiseChunk:
+    """The default walker on one random terrain (``TerrainSpec``'s defaults: the terrain of
+    ``terrain_chunk``) at one sensor noise level, the noise drawn from the same seed."""
+
+    seed: int
+    steps: int
+    noise_std_rad: float
+    lambda_: float = 0.5
+
+
+NOISE_COLUMNS = [
+    "seed",
+    "noise_std_rad",
+    "steps",
+    "steps_walked",  # to the first failure (a fall or a trip, ``walked``) or ``steps``
+    "failed",
+    "failure_reason",  # "trip" or the fall's reason ("" if none)
+    "fell",  # the walker itself fell (the run goes on after a trip)
+    "steps_until_fall",  # steps walked by the whole run (to the fall, or ``steps``)
+    "trips",  # steps of the whole run whose swing foot went below the allowed dip
+    "max_avoidable_dip",  # deepest dip past the allowance (l)
+    "seconds",  # wall time of the run
+]
+
+
+def noise_chunk(c: NoiseChunk) -> tuple:
+    """A row of ``NOISE_COLUMNS``."""
+    import time
+
+    data = random_terrain(c.seed, TerrainSpec(steps=c.steps), lambda_=c.lambda_)
+    data["sensor_noise_std_rad"], data["sensor_noise_seed"] = c.noise_std_rad, c.seed
+    t0 = time.perf_counter()
+    res = run_scenario(parse_scenario(data))
+    seconds = time.perf_counter() - t0
+    failed, _, reason, n = walked(res)
+    return (
+        c.seed, c.noise_std_rad, c.steps, n, failed, reason, res.fell,
+        res.summary["steps_walked"], res.summary["trips"], res.summary["max_avoidable_dip"],
+        seconds,
+    )  # fmt: skip
+
+
+def noise_summary(rows: list[tuple]) -> list[dict]:
+    """Per noise level: seeds, steps each, failures (fall or trip), falls, runs with a trip,
+    trips, steps walked to the first failure (total, least) and seconds per step."""
+    col = {c: i for i, c in enumerate(NOISE_COLUMNS)}
+    out = []
+    for noise in sorted({r[col["noise_std_rad"]] for r in rows}):
+        sub = [r for r in rows if r[col["noise_std_rad"]] == noise]
+        walked_steps = [r[col["steps_walked"]] for r in sub]
+        run_steps = sum(r[col["steps_until_fall"]] for r in sub)
+        out.append(
+            {
+                "noise_std_rad": noise,
+                "seeds": len(sub),
+                "steps_per_seed": sorted({r[col["steps"]] for r in sub}),
+                "failed": sum(1 for r in sub if r[col["failed"]]),
+                "fell": sum(1 for r in sub if r[col["fell"]]),
+                "runs_with_trips": sum(1 for r in sub if r[col["trips"]] > 0),
+                "trips": sum(r[col["trips"]] for r in sub),
+                "steps_walked_to_failure": sum(walked_steps),
+                "least_steps_walked": min(walked_steps),
+                "seconds_per_step": sum(r[col["seconds"]] for r in sub) / max(run_steps, 1),
+            }
+        )
+    return out
+
+
 # -- the energy price on the paper scenarios -----------------------------------------------------
 def paper_cost_of_transport(paths: list[Path]) -> list[tuple[str, float, float, bool, bool]]:
     """(scenario, CoT of the eq. 21 walker, CoT of the default walker on the same ground, start

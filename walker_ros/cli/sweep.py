@@ -10,7 +10,9 @@ slope) and sweep.md (the basin widths and their ratio). ``--sweeps survival`` wr
 survival.csv and survival_lambda_*.png/pdf (single slope changes (before, after) for the passive,
 the paper's eq. 21 and the default walker, with the change at several steps); ``--sweeps
 terrain`` writes terrain.csv, terrain.png/pdf (steps to fall on random terrain with pushes and
-pulls, sensor noise off and on) and energy.png/pdf (cost of transport, default vs eq. 21).
+pulls, sensor noise off and on) and energy.png/pdf (cost of transport, default vs eq. 21);
+``--sweeps noise`` writes noise.csv and noise_summary.json (the default walker on random terrain at
+each --noise-levels sensor noise: falls and trips over --noise-seeds x --noise-steps).
 """
 
 from __future__ import annotations
@@ -101,6 +103,22 @@ def terrain_table(args, say) -> list[tuple]:
     )
 
 
+def noise_table(args, say) -> list[tuple]:
+    chunks = [
+        robustness.NoiseChunk(seed, args.noise_steps, noise)
+        for noise in grid(args.noise_levels)
+        for seed in range(args.noise_seeds)
+    ]
+    say(f"sensor noise: {len(chunks)} runs of {args.noise_steps} steps, the default walker")
+    return run_chunks(
+        robustness.noise_chunk,
+        chunks,
+        args.workers,
+        args.scheduler,
+        lambda d, n: say(f"  noise run {d}/{n}"),
+    )
+
+
 def _start(text: str) -> float | None:
     """--survival-start: 'gait' or a mid-stance velocity in the admissible range (-1, 0)."""
     if text.strip().lower() == "gait":
@@ -168,7 +186,7 @@ def build_parser() -> ArgumentParser:
     p.add_argument(
         "--sweeps",
         default="converge,basin",
-        help="which: converge, basin, survival, terrain (comma-separated)",
+        help="which: converge, basin, survival, terrain, noise (comma-separated)",
     )
     p.add_argument(
         "--survival-slopes",
@@ -210,6 +228,18 @@ def build_parser() -> ArgumentParser:
         default="0,0.0001",
         help="sensor noise std levels (rad)",
     )
+    p.add_argument(
+        "--noise-seeds", type=int_in(1, 100_000), default=10, help="random terrains per noise level"
+    )
+    p.add_argument(
+        "--noise-steps", type=int_in(1, 1_000_000), default=10000, help="steps of each (the cap)"
+    )
+    p.add_argument(
+        "--noise-levels",
+        type=grid_in(0.0, 0.1),
+        default="0,0.0001,0.0005,0.001,0.002",
+        help="sensor noise std levels (rad) of --sweeps noise",
+    )
     p.add_argument("--workers", type=int_in(1, 1024), help="local processes (default: every core)")
     p.add_argument("--scheduler", help="Dask scheduler address, e.g. tcp://127.0.0.1:8786")
     p.add_argument("--quiet", action="store_true")
@@ -228,10 +258,11 @@ def main(argv: list[str] | None = None) -> int:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     sweeps = {x.strip() for x in args.sweeps.split(",") if x.strip()}
-    unknown = sweeps - {"converge", "basin", "survival", "terrain"}
+    unknown = sweeps - {"converge", "basin", "survival", "terrain", "noise"}
     if unknown:
         p.error(
-            f"--sweeps: unknown {sorted(unknown)}; choose from converge, basin, survival, terrain"
+            f"--sweeps: unknown {sorted(unknown)}; choose from converge, basin, survival, "
+            "terrain, noise"
         )
     written: list[str] = []
     lines = ["# Robustness sweep", ""]
@@ -288,6 +319,24 @@ def main(argv: list[str] | None = None) -> int:
         paper = robustness.paper_cost_of_transport(paths)
         robustness.plot_energy(paper, terrain, out / "energy")
         written += ["terrain.csv", "terrain.png/pdf", "energy.png/pdf"]
+    if "noise" in sweeps:
+        import json
+
+        noise = noise_table(args, say)
+        write_csv(out / "noise.csv", robustness.NOISE_COLUMNS, noise)
+        summary = robustness.noise_summary(noise)
+        (out / "noise_summary.json").write_text(json.dumps(summary, indent=1) + "\n")
+        written += ["noise.csv", "noise_summary.json"]
+        lines += [
+            "| sensor noise (rad) | seeds x steps | failed | fell | runs with trips |",
+            "| --- | --- | --- | --- | --- |",
+        ]
+        lines += [
+            f"| {r['noise_std_rad']:g} | {r['seeds']} x {r['steps_per_seed'][0]} | "
+            f"{r['failed']} | {r['fell']} | {r['runs_with_trips']} |"
+            for r in summary
+        ]
+        lines.append("")
     lines += robustness.report_lines(survival, terrain, paper)
     (out / "sweep.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))

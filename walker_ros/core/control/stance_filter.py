@@ -26,9 +26,10 @@ half stance does, but recursively and across the whole step.
 Events the filter is told about:
 
 - **heel strike** (eq. 6-8, with the push-off P the controller commanded; the rest of its tick
-  runs without hip torque, as the simulator's step torque program ends at the strike): alpha+ = alpha- - phi-
-  (the angle to gravity is continuous across a slope change), theta'+ = theta'- cos(phi-) +
-  P sin(phi-), phi+ = -phi-, phi'+ = (1 - cos(phi-)) theta'+; the covariance through the map's
+  runs without hip torque, as the simulator's step torque program ends at the strike):
+  alpha+ = alpha- - phi- (the angle to gravity is continuous across a slope change),
+  theta'+ = theta'- cos(phi-) + P sin(phi-), phi+ = -phi-, phi'+ = (1 - cos(phi-)) theta'+;
+  the covariance through the map's
   Jacobian, and the new slope from the slope estimator (its estimate, its variance plus that of a
   possible slope change, ``slope_change_std``: the new slope is then learnt from the motion);
 - **mid-stance**: a hip impulse may have been applied there (a push: theta' -= I cos(alpha),
@@ -207,7 +208,7 @@ class StanceSwingFilter:
         a, ad, p, pd, g = (float(v) for v in self.x)
         big_a = _jacobian(a, ad, p) * h
         f = np.eye(5) + big_a + 0.5 * big_a @ big_a
-        n = max(1, int(math.ceil(h / 0.008)))
+        n = max(1, math.ceil(h / 0.008))
         a, ad, p, pd = propagate(a, ad, p, pd, self.tau, h, n)
         self.x = np.array([a, ad, p, pd, g])
         q = self.params.rate_process_std**2 * h

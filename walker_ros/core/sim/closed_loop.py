@@ -63,7 +63,6 @@ from walker_ros.core.sim.scenario import Scenario
 from walker_ros.core.sim.sensors import VELOCITY_NOISE_FACTOR, SensorModel, SiJoints
 
 
-
 def control_tick(control_rate_hz: float, leg_length_m: float, gravity_m_s2: float) -> float:
     """Control period in dimensionless time: (1 / rate) sqrt(g / l)."""
     return math.sqrt(gravity_m_s2 / leg_length_m) / control_rate_hz
