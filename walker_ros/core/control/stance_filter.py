@@ -148,6 +148,9 @@ class StanceSwingFilter:
         self._slope_prior = (0.0, math.inf)  # the slope prior the stance started with
         self._pushed: StanceSwingFilter | None = None  # the push hypothesis since mid-stance
         self._log_bayes = 0.0  # its log Bayes factor against no push
+        # the change of theta' the push hypothesis has, at the tick that took it (else None)
+        self.push_seen: float | None = None
+        self.last_slope_rad = math.nan  # the last stance's slope, at the last strike
 
     # -- helpers -------------------------------------------------------------------------------
     @property
@@ -168,6 +171,11 @@ class StanceSwingFilter:
     @property
     def slope_variance(self) -> float:
         return float(self.cov[4, 4])
+
+    def corner(self) -> tuple[float, float]:
+        """(vertex, slope) at the stance foot: this stance's slope minus the last one's, both
+        the filter's (nan vertex before a strike)."""
+        return self.slope_rad - self.last_slope_rad, self.slope_rad
 
     @property
     def theta_dot_variance(self) -> float:
@@ -243,11 +251,14 @@ class StanceSwingFilter:
         """The estimate at a control tick from its measurement."""
         self.predict(time)
         ll = self._update(z)
+        self.push_seen = None
         alt = self._pushed
         if alt is not None:
             alt.predict(time)
             self._log_bayes += alt._update(z) - ll
             if self._log_bayes > self.params.push_log_bayes:  # the push is seen: take it
+                assert self.x is not None and alt.x is not None
+                self.push_seen = float(alt.x[1] - self.x[1])
                 self.x, self.cov = alt.x, alt.cov
                 self._pushed = None
         return self.state()
@@ -296,6 +307,7 @@ class StanceSwingFilter:
         self._pushed = None  # no push seen by the strike: none (or too small to matter)
         self.predict(time)
         a, ad, p, _, _ = (float(v) for v in self.x)
+        self.last_slope_rad = float(self.x[4])
         cp, sp = math.cos(p), math.sin(p)
         ad_p = ad * cp + push_off * sp
         dad_dp = -ad * sp + push_off * cp

@@ -386,14 +386,29 @@ class SwingController:
         self.strike_time = time
         self.approach, self.approach_due = None, self.params.planner == "clearance"
 
-    def torque(self, t: float, dt: float, measured: WalkerState) -> float:
+    def torque(
+        self,
+        t: float,
+        dt: float,
+        measured: WalkerState,
+        corner: tuple[float, float] | None = None,
+    ) -> float:
+        """The torque of the tick [t, t + dt]; ``corner`` = (vertex, slope) of the stance foot's
+        corner if the caller knows it better than one state after the strike shows it (a state
+        filter), for the approach planned at this tick."""
         if not self.active or self.plan is None:
-            return self.approach_torque(t, dt, measured)
+            return self.approach_torque(t, dt, measured, corner)
         return tick_torque(
             self.plan, t - self.t_mid, dt, measured, self.plan.slope_rad, self.params
         )
 
-    def approach_torque(self, t: float, dt: float, measured: WalkerState) -> float:
+    def approach_torque(
+        self,
+        t: float,
+        dt: float,
+        measured: WalkerState,
+        corner: tuple[float, float] | None = None,
+    ) -> float:
         """Between a strike and the next mid-stance: the torque that tracks the approach
         constraint (``clearance``; planned from the first measured state after the strike, on
         the slope of the last plan, through the bisector of the corner that state shows,
@@ -406,7 +421,10 @@ class SwingController:
             step = self.plan.step + 1 if self.plan is not None else 0
             # the corner under the stance foot, from this first state after the strike
             since = None if self.strike_time is None else t - self.strike_time
-            vertex, slope = strike_vertex(*measured, slope, 1.05 * dt, elapsed=since)
+            if corner is not None:
+                vertex, slope = corner
+            else:
+                vertex, slope = strike_vertex(*measured, slope, 1.05 * dt, elapsed=since)
             self.approach = plan_approach_at_corner(
                 step,
                 *measured,

@@ -35,7 +35,7 @@ from walker_ros.core.control.slope_estimator import (
     measurement_variance_for,
 )
 from walker_ros.core.control.stance_filter import FilterParams, StanceSwingFilter
-from walker_ros.core.control.swing_constraint import start_swing_state
+from walker_ros.core.control.swing_constraint import ClearancePlan, start_swing_state
 from walker_ros.core.control.swing_control import SwingController, SwingControlParams
 from walker_ros.core.dynamics.energy import cost_of_transport, push_off_work
 from walker_ros.core.dynamics.kinematics import (
@@ -233,6 +233,7 @@ def run_scenario(
     step_command: StepCommand | None = None  # the command of the step now walked
     push_off: tuple[int, float] | None = None  # the answer to the wait for a push-off
     torque: tuple[int, int, bool, float] | None = None  # ... and to its wait for a torque
+    mid_plan: tuple | None = None  # (noisy runs) the arguments of this step's swing plan
     protocol.start()
     while True:
         for out in outputs:
@@ -241,7 +242,15 @@ def run_scenario(
                 measured = joints.as_read(req.measured)
                 if state_filter is not None and state_filter.ready:
                     measured = state_filter.tick(req.time, measured)
-                tau = swing.torque(req.time, cfg.tick, measured) if controlled else 0.0
+                    if state_filter.push_seen is not None and mid_plan is not None:
+                        # a push at mid-stance too small for its one rate sample, seen now in
+                        # the angles: the swing planned again from the mid-stance state it gave
+                        # (the constraint the noise-free walker plans from the pushed state)
+                        replan_swing(swing, mid_plan, state_filter.push_seen)
+                if state_filter is None or not controlled:
+                    tau = swing.torque(req.time, cfg.tick, measured) if controlled else 0.0
+                else:
+                    tau = filtered_torque(swing, state_filter, req.time, cfg.tick, measured)
                 if state_filter is not None:
                     state_filter.hold(tau)
                 plan_step = swing.plan.step if swing.plan is not None else -1
@@ -310,6 +319,16 @@ def run_scenario(
                         meas.phi,
                         meas.phi_dot,
                     )
+                    if state_filter is not None and isinstance(swing.plan, ClearancePlan):
+                        mid_plan = (
+                            command.step,
+                            command.phi_strike,
+                            command.theta_dot_mid,
+                            command.slope_est_rad,
+                            ev.time,
+                            meas.phi,
+                            meas.phi_dot,
+                        )
             elif isinstance(out, ContactReport):
                 contact = out.event
                 theta_dot_before = out.theta_dot_measured
@@ -335,6 +354,7 @@ def run_scenario(
             elif isinstance(out, StrikeReport):
                 strike = out.event
                 swing.on_strike(strike.time)
+                mid_plan = None
                 if estimator.estimate.step != strike.step:  # not measured at its contact
                     estimator.update(
                         strike.step, out.phi_measured, out.stance_angle_to_gravity_measured
@@ -384,6 +404,41 @@ def run_scenario(
             raise RuntimeError(f"the in-process controllers' answer was not taken ({waiting})")
 
     return RunResult(scn, rows, fell, fall_reason, summarize(scn, rows, fell, fall_reason, cfg))
+
+
+APPROACH_DELAY = 0.15  # (noisy runs) time after a strike before the approach is planned
+
+
+def filtered_torque(
+    swing: SwingController, state_filter: StanceSwingFilter, t: float, dt: float, est: WalkerState
+) -> float:
+    """The swing torque from the filter's state. After a strike the swing stays passive for
+    ``APPROACH_DELAY`` (the first ~10 ticks: the foot rises from the ground by itself, phi' - 2
+    theta' = -2 theta' > 0) so that the corner under the new stance foot, which the approach
+    plan passes through (``swing_constraint.plan_approach_at_corner``), is the filter's slope
+    change from those ticks' angles (std ~ sigma / sqrt(10)) rather than one state's (sigma)."""
+    if not swing.active and swing.approach is None and swing.approach_due:
+        since = math.inf if swing.strike_time is None else t - swing.strike_time
+        if since < APPROACH_DELAY:
+            return 0.0
+        vertex, slope = state_filter.corner()
+        if math.isfinite(vertex):
+            return swing.torque(t, dt, est, (vertex, slope))
+    return swing.torque(t, dt, est)
+
+
+def replan_swing(swing: SwingController, mid_plan: tuple, d_theta_dot: float) -> None:
+    """Plan the step's swing again (``swing.plan_step``) from its mid-stance state with theta'
+    changed by ``d_theta_dot`` (a push there; phi' changes by (1 - cos(phi)) of it,
+    ``impact.hip_impulse``), if the swing of that step is still on its plan."""
+    step, phi_strike, td_mid, slope, t_mid, phi, phi_dot = mid_plan
+    if not (swing.active and swing.plan is not None and swing.plan.step == step):
+        return
+    td_new = td_mid + d_theta_dot
+    if not td_new < 0.0:
+        return
+    phi_dot_new = phi_dot + (1.0 - math.cos(phi)) * d_theta_dot
+    swing.plan_step(step, phi_strike, td_new, slope, t_mid, phi, phi_dot_new)
 
 
 def steps_to_converge_measured(rows: list[StepRecord], tol: float) -> int | None:
