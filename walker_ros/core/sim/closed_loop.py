@@ -208,6 +208,7 @@ def run_scenario(
     rate_variance = (VELOCITY_NOISE_FACTOR * cfg.sensor_noise_std_rad) ** 2
     supervisor = GaitSupervisor(supervisor_params_for(scn, cfg))
     swing = SwingController(replace(cfg.swing, planner=scn.swing_planner))
+    filtered_swing = FilteredSwing(swing, state_filter) if state_filter is not None else None
     controlled = scn.control != "passive"
     # the joint state reaches the stack's swing controller in SI units and is read back
     joints = SiJoints.of_robot(cfg.leg_length_m, cfg.gravity_m_s2)
@@ -247,10 +248,10 @@ def run_scenario(
                         # the angles: the swing planned again from the mid-stance state it gave
                         # (the constraint the noise-free walker plans from the pushed state)
                         replan_swing(swing, mid_plan, state_filter.push_seen)
-                if state_filter is None or not controlled:
+                if filtered_swing is None or not controlled:
                     tau = swing.torque(req.time, cfg.tick, measured) if controlled else 0.0
                 else:
-                    tau = filtered_torque(swing, state_filter, req.time, cfg.tick, measured)
+                    tau = filtered_swing.torque(req.time, cfg.tick, measured)
                 if state_filter is not None:
                     state_filter.hold(tau)
                 plan_step = swing.plan.step if swing.plan is not None else -1
@@ -406,25 +407,32 @@ def run_scenario(
     return RunResult(scn, rows, fell, fall_reason, summarize(scn, rows, fell, fall_reason, cfg))
 
 
-APPROACH_DELAY = 0.15  # (noisy runs) time after a strike before the approach is planned
+APPROACH_DELAY = 0.25  # (noisy runs) time after a strike before the approach is planned
 
 
-def filtered_torque(
-    swing: SwingController, state_filter: StanceSwingFilter, t: float, dt: float, est: WalkerState
-) -> float:
-    """The swing torque from the filter's state. After a strike the swing stays passive for
-    ``APPROACH_DELAY`` (the first ~10 ticks: the foot rises from the ground by itself, phi' - 2
-    theta' = -2 theta' > 0) so that the corner under the new stance foot, which the approach
-    plan passes through (``swing_constraint.plan_approach_at_corner``), is the filter's slope
-    change from those ticks' angles (std ~ sigma / sqrt(10)) rather than one state's (sigma)."""
-    if not swing.active and swing.approach is None and swing.approach_due:
-        since = math.inf if swing.strike_time is None else t - swing.strike_time
-        if since < APPROACH_DELAY:
-            return 0.0
-        vertex, slope = state_filter.corner()
-        if math.isfinite(vertex):
-            return swing.torque(t, dt, est, (vertex, slope))
-    return swing.torque(t, dt, est)
+class FilteredSwing:
+    """The swing torque from the filter's state (noisy runs). After a strike the swing stays
+    passive for ``APPROACH_DELAY`` (the first 16 ticks at 200 Hz: the foot rises from the ground
+    by itself, phi' - 2 theta' = -2 theta' > 0) so that the corner under the new stance foot,
+    which the approach plan passes through (``swing_constraint.plan_approach_at_corner``; at a
+    valley the pass is at its bisector, half the corner after mid-stance), is the filter's slope
+    change from those ticks' angles (std ~ sigma / 4) rather than one state's (sigma). (Planning
+    after 0.15 left 6 of 10 seeds of 1e-3 rad tripping at valleys within 150 steps; planning the
+    approach again as that corner improved made it worse: trips within 20 steps.)"""
+
+    def __init__(self, swing: SwingController, state_filter: StanceSwingFilter) -> None:
+        self.swing, self.filter = swing, state_filter
+
+    def torque(self, t: float, dt: float, est: WalkerState) -> float:
+        swing = self.swing
+        if not swing.active and swing.approach_due and swing.approach is None:
+            since = math.inf if swing.strike_time is None else t - swing.strike_time
+            if since < APPROACH_DELAY:
+                return 0.0
+            vertex, slope = self.filter.corner()
+            if math.isfinite(vertex):
+                return swing.torque(t, dt, est, (vertex, slope))
+        return swing.torque(t, dt, est)
 
 
 def replan_swing(swing: SwingController, mid_plan: tuple, d_theta_dot: float) -> None:
