@@ -22,8 +22,12 @@ SIGMA = 1e-3
 def _eq4(slope: float, tau: float):
     def f(_t, y):
         th, thd, ph, phd = y
-        return [thd, math.sin(th - slope), phd,
-                math.sin(ph) * (thd * thd - math.cos(th - slope)) + math.sin(th - slope) - tau]  # fmt: skip
+        return [
+            thd,
+            math.sin(th - slope),
+            phd,
+            math.sin(ph) * (thd * thd - math.cos(th - slope)) + math.sin(th - slope) - tau,
+        ]
 
     return f
 
@@ -37,8 +41,13 @@ def _torque(n: int) -> float:
     return 0.4 * math.sin(0.07 * n) - 0.1
 
 
-def _truth(n_ticks: int, slope: float, strike_at: int | None = None, push_off: float = 0.0,
-           new_slope: float = 0.0):  # fmt: skip
+def _truth(
+    n_ticks: int,
+    slope: float,
+    strike_at: int | None = None,
+    push_off: float = 0.0,
+    new_slope: float = 0.0,
+):
     """True states at the tick starts (and the strike: tick index, time offset, new slope)."""
     y = [0.2, -0.27, 0.4, -0.3]
     out = []
@@ -63,8 +72,12 @@ def _run(truth, seed: int, slope_prior: float, strike=None):
     f = StanceSwingFilter(FilterParams(SIGMA))
     errs, sds = [], []
     for n, s in enumerate(truth):
-        z = WalkerState(s.theta + SIGMA * rng.normal(), s.theta_dot + 10 * SIGMA * rng.normal(),
-                        s.phi + SIGMA * rng.normal(), s.phi_dot + 10 * SIGMA * rng.normal())  # fmt: skip
+        z = WalkerState(
+            s.theta + SIGMA * rng.normal(),
+            s.theta_dot + 10 * SIGMA * rng.normal(),
+            s.phi + SIGMA * rng.normal(),
+            s.phi_dot + 10 * SIGMA * rng.normal(),
+        )
         t = n * TICK
         if n == 0:
             f.start(t, z, slope_prior, 1e-4)
@@ -113,8 +126,15 @@ def test_a_push_at_mid_stance_is_taken_up():
     f.start(0.0, s0, 0.01, 1e-6)
     for n in range(1, 40):
         s = truth[n]
-        f.tick(n * TICK, WalkerState(s.theta + SIGMA * rng.normal(),
-                                     s.theta_dot + 10 * SIGMA * rng.normal(), s.phi, s.phi_dot))  # fmt: skip
+        f.tick(
+            n * TICK,
+            WalkerState(
+                s.theta + SIGMA * rng.normal(),
+                s.theta_dot + 10 * SIGMA * rng.normal(),
+                s.phi,
+                s.phi_dot,
+            ),
+        )
         f.hold(_torque(n))
     # a push the single rate sample cannot show (0.012 < 3 x 1e-2): afterwards the angles do
     t = 40 * TICK
@@ -126,8 +146,10 @@ def test_a_push_at_mid_stance_is_taken_up():
     assert abs(speed - (y[1] - d)) < 3e-3  # not seen at the instant: the prediction
     for n in range(41, 100):
         y = _tick(y, 0.01, _torque(n - 1))  # the true state at tick n
-        f.tick(n * TICK, WalkerState(y[0] + SIGMA * rng.normal(),
-                                     y[1] + 10 * SIGMA * rng.normal(), y[2], y[3]))  # fmt: skip
+        f.tick(
+            n * TICK,
+            WalkerState(y[0] + SIGMA * rng.normal(), y[1] + 10 * SIGMA * rng.normal(), y[2], y[3]),
+        )
         f.hold(_torque(n))
     assert abs(f.state().theta_dot - y[1]) < 4.0 * math.sqrt(f.theta_dot_variance)
     assert math.sqrt(f.theta_dot_variance) < 2e-3
