@@ -34,8 +34,8 @@ from walker_ros.core.control.slope_estimator import (
     SlopeEstimatorParams,
     measurement_variance_for,
 )
-from walker_ros.core.control.stance_speed import HalfStanceSamples, fuse
-from walker_ros.core.control.swing_constraint import start_swing_state
+from walker_ros.core.control.stance_filter import FilterParams, StanceSwingFilter
+from walker_ros.core.control.swing_constraint import ClearancePlan, start_swing_state
 from walker_ros.core.control.swing_control import SwingController, SwingControlParams
 from walker_ros.core.dynamics.energy import cost_of_transport, push_off_work
 from walker_ros.core.dynamics.kinematics import (
@@ -66,8 +66,6 @@ from walker_ros.core.sim.sensors import (
     SensorModel,
     SiJoints,
 )
-
-STANCE_FIT_GATE_SIGMA = 3.0  # a velocity sample this far from the stance fit: a push
 
 
 def control_tick(control_rate_hz: float, leg_length_m: float, gravity_m_s2: float) -> float:
@@ -209,13 +207,14 @@ def run_scenario(
             est_params, measurement_variance=measurement_variance_for(cfg.sensor_noise_std_rad)
         )
     estimator = SlopeEstimator(est_params)
-    # with sensor noise: theta' and the slope from the angle samples of each half stance
-    # (stance_speed.py); without noise the samples themselves
+    # with sensor noise: the controllers read the Kalman filter of the walker's state over every
+    # tick (stance_filter.py); without noise the samples themselves
     noisy = cfg.sensor_noise_std_rad > 0.0
-    half_stance = HalfStanceSamples(cfg.sensor_noise_std_rad)
+    state_filter = StanceSwingFilter(FilterParams(cfg.sensor_noise_std_rad)) if noisy else None
     rate_variance = (VELOCITY_NOISE_FACTOR * cfg.sensor_noise_std_rad) ** 2
     supervisor = GaitSupervisor(supervisor_params_for(scn, cfg))
     swing = SwingController(replace(cfg.swing, planner=scn.swing_planner))
+    filtered_swing = FilteredSwing(swing, state_filter) if state_filter is not None else None
     controlled = scn.control != "passive"
     # the joint state reaches the stack's swing controller in SI units and is read back, its
     # torque reaches the stack's simulator in N m and is converted back (the same rounding here)
@@ -242,29 +241,43 @@ def run_scenario(
     step_command: StepCommand | None = None  # the command of the step now walked
     push_off: tuple[int, float] | None = None  # the answer to the wait for a push-off
     torque: tuple[int, int, bool, float] | None = None  # ... and to its wait for a torque
+    mid_plan: tuple | None = None  # (noisy runs) the arguments of this step's swing plan
     protocol.start()
     while True:
         for out in outputs:
             if isinstance(out, TickOut):
                 req = out.request
                 measured = joints.as_read(req.measured)
-                if noisy:
-                    half_stance.add(req.time, measured.theta)
-                tau = swing.torque(req.time, cfg.tick, measured) if controlled else 0.0
-                tau = joints.as_applied(tau)
+                if state_filter is not None and state_filter.ready:
+                    measured = state_filter.tick(req.time, measured)
+                    if state_filter.push_seen is not None and mid_plan is not None:
+                        # a push at mid-stance too small for its one rate sample, seen now in
+                        # the angles: the swing planned again from the mid-stance state it gave
+                        # (the constraint the noise-free walker plans from the pushed state)
+                        replan_swing(swing, mid_plan, state_filter.push_seen)
+                if filtered_swing is None or not controlled:
+                    tau = swing.torque(req.time, cfg.tick, measured) if controlled else 0.0
+                else:
+                    tau = filtered_swing.torque(req.time, cfg.tick, measured)
+                tau = joints.as_applied(tau)  # what the sim applies of the SI torque sent
+                if state_filter is not None:
+                    state_filter.hold(tau)
                 plan_step = swing.plan.step if swing.plan is not None else -1
                 torque = (req.tick, plan_step, swing.active, tau)
                 if on_tick is not None:
                     on_tick(req.tick, req.time, req.state, tau)
             elif isinstance(out, MidStanceOut):
                 ev, meas = out.report.event, out.report.measured
-                if noisy:
-                    fit = half_stance.fit(ev.time, estimator.estimate.slope_rad)
-                    if fit is not None and estimator.estimate.step >= 0:
-                        estimator.update_from_stance(ev.step, fit.slope_rad, fit.slope_variance)
-                    td_fit = fuse(fit, meas.theta_dot, rate_variance, STANCE_FIT_GATE_SIGMA)
-                    meas = meas._replace(theta_dot=td_fit)
-                    half_stance.reset()  # the samples to the contact start here (after any push)
+                if state_filter is not None:
+                    if not state_filter.ready:
+                        est0 = estimator.estimate
+                        state_filter.start(ev.time, meas, est0.slope_rad, est0.variance)
+                    else:
+                        td_mid = state_filter.mid_stance(ev.time, meas)
+                        stance_slope = state_filter.slope_measurement()
+                        if stance_slope is not None and estimator.estimate.step >= 0:
+                            estimator.update_from_stance(ev.step, *stance_slope)
+                        meas = state_filter.state()._replace(theta_dot=td_mid)
                 if on_mid_stance is not None:
                     on_mid_stance(ev)
                 if rows:
@@ -315,14 +328,25 @@ def run_scenario(
                         meas.phi,
                         meas.phi_dot,
                     )
+                    if state_filter is not None and isinstance(swing.plan, ClearancePlan):
+                        mid_plan = (
+                            command.step,
+                            command.phi_strike,
+                            command.theta_dot_mid,
+                            command.slope_est_rad,
+                            ev.time,
+                            meas.phi,
+                            meas.phi_dot,
+                        )
             elif isinstance(out, ContactReport):
                 contact = out.event
                 theta_dot_before = out.theta_dot_measured
-                if noisy:
-                    fit = half_stance.fit(contact.time, estimator.estimate.slope_rad)
-                    theta_dot_before = fuse(
-                        fit, theta_dot_before, rate_variance, STANCE_FIT_GATE_SIGMA
-                    )
+                if state_filter is not None and state_filter.ready:
+                    # the filter's prediction and the contact's rate sample, variance-weighted
+                    pred = state_filter.at(contact.time).theta_dot
+                    p_var = state_filter.theta_dot_variance
+                    w = p_var / (p_var + rate_variance)
+                    theta_dot_before = pred + w * (theta_dot_before - pred)
                 est = estimator.update(
                     contact.step, out.phi_measured, out.stance_angle_to_gravity_measured
                 )
@@ -339,11 +363,16 @@ def run_scenario(
             elif isinstance(out, StrikeReport):
                 strike = out.event
                 swing.on_strike(strike.time)
-                half_stance.reset()  # a new stance
+                mid_plan = None
                 if estimator.estimate.step != strike.step:  # not measured at its contact
                     estimator.update(
                         strike.step, out.phi_measured, out.stance_angle_to_gravity_measured
                     )
+                if state_filter is not None and state_filter.ready:
+                    # through the impact with the push-off the controllers chose, onto the slope
+                    # the estimator now has
+                    new = estimator.estimate
+                    state_filter.strike(strike.time, strike.push_off, new.slope_rad, new.variance)
                 last_phi = out.phi_measured
                 row = rows[-1]
                 row.phi_strike = strike.before.phi
@@ -384,6 +413,48 @@ def run_scenario(
             raise RuntimeError(f"the in-process controllers' answer was not taken ({waiting})")
 
     return RunResult(scn, rows, fell, fall_reason, summarize(scn, rows, fell, fall_reason, cfg))
+
+
+APPROACH_DELAY = 0.25  # (noisy runs) time after a strike before the approach is planned
+
+
+class FilteredSwing:
+    """The swing torque from the filter's state (noisy runs). After a strike the swing stays
+    passive for ``APPROACH_DELAY`` (the first 16 ticks at 200 Hz: the foot rises from the ground
+    by itself, phi' - 2 theta' = -2 theta' > 0) so that the corner under the new stance foot,
+    which the approach plan passes through (``swing_constraint.plan_approach_at_corner``; at a
+    valley the pass is at its bisector, half the corner after mid-stance), is the filter's slope
+    change from those ticks' angles (std ~ sigma / 4) rather than one state's (sigma). (Planning
+    after 0.15 left 6 of 10 seeds of 1e-3 rad tripping at valleys within 150 steps; planning the
+    approach again as that corner improved made it worse: trips within 20 steps.)"""
+
+    def __init__(self, swing: SwingController, state_filter: StanceSwingFilter) -> None:
+        self.swing, self.filter = swing, state_filter
+
+    def torque(self, t: float, dt: float, est: WalkerState) -> float:
+        swing = self.swing
+        if not swing.active and swing.approach_due and swing.approach is None:
+            since = math.inf if swing.strike_time is None else t - swing.strike_time
+            if since < APPROACH_DELAY:
+                return 0.0
+            vertex, slope = self.filter.corner()
+            if math.isfinite(vertex):
+                return swing.torque(t, dt, est, (vertex, slope))
+        return swing.torque(t, dt, est)
+
+
+def replan_swing(swing: SwingController, mid_plan: tuple, d_theta_dot: float) -> None:
+    """Plan the step's swing again (``swing.plan_step``) from its mid-stance state with theta'
+    changed by ``d_theta_dot`` (a push there; phi' changes by (1 - cos(phi)) of it,
+    ``impact.hip_impulse``), if the swing of that step is still on its plan."""
+    step, phi_strike, td_mid, slope, t_mid, phi, phi_dot = mid_plan
+    if not (swing.active and swing.plan is not None and swing.plan.step == step):
+        return
+    td_new = td_mid + d_theta_dot
+    if not td_new < 0.0:
+        return
+    phi_dot_new = phi_dot + (1.0 - math.cos(phi)) * d_theta_dot
+    swing.plan_step(step, phi_strike, td_new, slope, t_mid, phi, phi_dot_new)
 
 
 def steps_to_converge_measured(rows: list[StepRecord], tol: float) -> int | None:
