@@ -38,15 +38,18 @@ class Hang(WalkerNode):
     def tick(self):
         if "{where}" == "callback":
             stuck_in_c()
+        if "{where}" == "teardown_after_run_end":
+            self.exit_code = 0  # the node's own end (as the run's end makes it), no signal
+
+    def destroy_node(self):
+        if "{where}" in ("teardown", "teardown_after_run_end"):
+            stuck_in_c()
+        super().destroy_node()
 
     def on_shutdown(self):
         if "{where}" == "on_shutdown":
             stuck_in_c()
 
-    def destroy_node(self):
-        if "{where}" == "teardown":
-            stuck_in_c()
-        super().destroy_node()
 
 
 sys.exit(run_node(Hang, "hang_test_node"))
@@ -97,6 +100,26 @@ def test_a_node_whose_work_is_done_but_teardown_hangs_ends_with_its_own_status(t
     assert code == exit_codes.OK, out
     assert "its work was done" in out and "destroy_node" in out
     assert took < 10, took
+
+
+def test_a_node_that_ended_by_itself_and_hangs_in_teardown_ends_with_its_status_unsignalled(
+    tmp_path,
+):
+    """The run's end (or a launcher gone) ends a node's work with no signal: a middleware
+    teardown that hangs then must still end within the teardown's grace, with the node's status
+    (it used to wait for the launcher's SIGKILL, status 137, which failed the run)."""
+    script = tmp_path / "hang_teardown_after_run_end.py"
+    script.write_text(NODE.replace("{where}", "teardown_after_run_end"))
+    t0 = time.monotonic()
+    proc = subprocess.run(
+        [PYTHON, str(script)], capture_output=True, text=True, cwd=ROOT, timeout=60
+    )
+    took = time.monotonic() - t0
+    out = proc.stdout + proc.stderr
+    assert proc.returncode == exit_codes.OK, out
+    assert "did not end after its run's end (its work was done" in out, out
+    assert "destroy_node" in out  # where it hung is printed
+    assert took < 15, took
 
 
 def test_a_node_that_is_not_stuck_ends_at_once_and_quietly(tmp_path):

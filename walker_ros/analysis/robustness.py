@@ -218,7 +218,7 @@ class NoiseChunk:
     seed: int
     steps: int
     noise_std_rad: float
-    lambda_: float = 0.5
+    lambda_: float = LAMBDA.default
 
 
 NOISE_COLUMNS = [

@@ -345,7 +345,7 @@ def state_basin(
     slope: float,
     theta: np.ndarray,
     theta_dot: np.ndarray,
-    lambda_: float = 0.5,
+    lambda_: float = LAMBDA.default,
     steps: int = 20,
     tol: float = 1e-3,
 ) -> StateBasin:

@@ -166,6 +166,8 @@ def _combined(codes: list[int], nodes: list[tuple[WalkerNode, str]]) -> int:
 STOP_GRACE_S = 5.0
 #: seconds the process may take to end once its work is done (on_shutdown ran)
 TEARDOWN_GRACE_S = 2.0
+#: what ``_StopSignals.work_done`` writes to the wake-up socket (signal numbers start at 1)
+WORK_DONE_BYTE = b"\x00"
 
 
 class _StopSignals:
@@ -181,7 +183,12 @@ class _StopSignals:
     after its work was done (``on_shutdown`` ran: the bag is closed, everything sent; only the
     middleware's teardown or the interpreter's exit hangs), the thread prints every thread's stack
     and ends the process with ``os._exit``: with ``exit_codes.STOP_HUNG`` in the first case, the
-    node's own status in the second. A second signal ends the process at once the same way."""
+    node's own status in the second. A second signal ends the process at once the same way.
+
+    The teardown's grace holds also for a node that ended by itself (the run's end, its
+    launcher gone) and got no signal: ``work_done`` wakes the thread with a 0 byte (no signal has
+    number 0). Without that a teardown hang after the run's end lasted until the launcher's
+    SIGKILL, which the ignored SIGTERM could not shorten (status 137, the run failed)."""
 
     def __init__(self, prog: str, grace_s: float) -> None:
         self.prog = prog
@@ -215,28 +222,44 @@ class _StopSignals:
         if threading.current_thread() is threading.main_thread():
             signal.signal(signal.SIGINT, signal.SIG_IGN)
             signal.signal(signal.SIGTERM, signal.SIG_IGN)
+        sockets = getattr(self, "_sockets", None)
+        if sockets is not None:
+            try:
+                sockets[1].send(WORK_DONE_BYTE)  # the watch thread times the teardown from now
+            except OSError:
+                pass  # the buffer is full of signal numbers: the thread is awake anyway
 
     def ended(self) -> None:
         self._ended.set()
 
     def _watch(self, rfd) -> None:
-        first = rfd.recv(1)  # blocks until a signal arrives
-        if self.signum is None and first:
-            self.signum = first[0]
-        deadline = time.monotonic() + self.grace_s
-        rfd.settimeout(0.05)
+        """Sleep until a signal or the end of the node's work, then until its grace is over."""
+        signal_at: float | None = None
         while True:
-            try:
-                if rfd.recv(1):
-                    break  # a second signal
-            except TimeoutError:
-                pass
             now = time.monotonic()
             done_at = self._done_at
-            if done_at is None and now > deadline:
+            if done_at is not None:
+                timeout: float | None = done_at + TEARDOWN_GRACE_S - now
+            elif signal_at is not None:
+                timeout = signal_at + self.grace_s - now
+            else:
+                timeout = None  # nothing to time yet: no wake-ups while the node runs
+            if timeout is not None and timeout <= 0:
                 break
-            if done_at is not None and now > done_at + TEARDOWN_GRACE_S:
-                break
+            rfd.settimeout(timeout)
+            try:
+                got = rfd.recv(1)
+            except TimeoutError:
+                continue
+            if not got:
+                return  # the socket was closed: the process is ending
+            if got == WORK_DONE_BYTE:
+                continue
+            if signal_at is not None:
+                break  # a second signal
+            signal_at = time.monotonic()
+            if self.signum is None:
+                self.signum = got[0]
         self._force()  # unless the process ended first (this thread is a daemon)
 
     def _force(self) -> None:
@@ -246,8 +269,9 @@ class _StopSignals:
         work = "its work was done" if self.code is not None else "its work was not done"
         if self._ended.is_set():
             work += ", run_node had returned"
+        after = f"signal {self.signum}" if self.signum is not None else "its run's end"
         print(
-            f"{self.prog}: did not end after signal {self.signum} ({work}); ending it now. "
+            f"{self.prog}: did not end after {after} ({work}); ending it now. "
             "Where each thread was:",
             file=sys.stderr,
             flush=True,
