@@ -376,6 +376,7 @@ def test_nodes_end_with_a_killed_launcher_and_the_bag_is_closed(tmp_path, ros_gr
     )
     scn = write_scenario(tmp_path / "walk.yaml", WALK.format(steps=400))
     proc = start_stack(tmp_path / "bag", scn)
+    nodes: dict[int, str] = {}
     try:
         ros_graph.spin_until(lambda: seen and max(seen) >= 3, 120, "the stack walking")
         nodes = {p: c for p, c in descendants(proc.pid).items() if "/lib/walker_ros/" in c}
@@ -387,7 +388,9 @@ def test_nodes_end_with_a_killed_launcher_and_the_bag_is_closed(tmp_path, ros_gr
             time.sleep(0.2)
         left = {p: c for p, c in nodes.items() if running(p)}
     finally:
-        for p in descendants(proc.pid):
+        # the nodes too: once the launcher is killed they are no longer its descendants, and one
+        # left running in the session's domain spoiled every later stack test of the session
+        for p in {*descendants(proc.pid), *nodes}:
             if running(p):
                 os.kill(p, signal.SIGKILL)
         if proc.poll() is None:

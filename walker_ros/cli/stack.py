@@ -45,7 +45,7 @@ import subprocess
 import sys
 import threading
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import IO, Protocol
@@ -117,15 +117,30 @@ def node_commands(
     return specs
 
 
-def _copy(src: IO[bytes], sinks: Sequence[IO[bytes]]) -> None:
-    """The sim's output to its log and to the launcher's standard output, as it comes."""
-    while chunk := os.read(src.fileno(), 65536):
-        for sink in sinks:
+def _follow(log: IO[bytes], proc: subprocess.Popen, sink: IO[bytes] | None) -> None:
+    """The sim's log, from where ``log`` stands, copied to ``sink`` (the launcher's standard
+    output) as it grows, until the sim has ended and all it wrote is copied.
+
+    The sim writes its log itself, as every node does: a pipe through the launcher broke when the
+    launcher was killed, and the sim's next line raised (SIGPIPE is ignored) - its launcher
+    watch died on that line and the sim ran on for good, its log cut at the kill."""
+    while True:
+        ended = proc.poll() is not None
+        chunk = log.read(65536)
+        if chunk and sink is not None:
             try:
                 sink.write(chunk)
                 sink.flush()
-            except (OSError, ValueError):  # a closed terminal or pipe: the log still gets it
-                pass
+            except (OSError, ValueError):  # a closed terminal or pipe: the log has it anyway
+                sink = None
+        if not chunk:
+            if ended:
+                return
+            time.sleep(FOLLOW_POLL_S)
+
+
+#: how often the launcher looks for new lines in the sim's log while it runs
+FOLLOW_POLL_S = 0.1
 
 
 _COPIERS: list[threading.Thread] = []  # the threads copying the sim's output (joined at the end)
@@ -134,7 +149,8 @@ _COPIERS: list[threading.Thread] = []  # the threads copying the sim's output (j
 def process_spawner(logs: Path, env: dict[str, str], keep_fds: tuple[int, ...]) -> Spawn:
     """Start a process in its own process group (Ctrl-C at the terminal reaches the launcher,
     which stops the nodes in order), its output in ``logs/<name>.log`` (a restart appends, so
-    the first run's log is kept); the sim's also on the launcher's standard output."""
+    the first run's log is kept), written by the process itself; the sim's log is also followed
+    onto the launcher's standard output."""
 
     def spawn(spec: ProcessSpec, restarted_after: int | None) -> Proc:
         log_path = logs / f"{spec.name}.log"
@@ -142,24 +158,22 @@ def process_spawner(logs: Path, env: dict[str, str], keep_fds: tuple[int, ...]) 
             if restarted_after is not None:
                 log.write(f"{PROG}: --- restarted after status {restarted_after} ---\n".encode())
                 log.flush()
-            if spec.name != "sim":
-                return subprocess.Popen(
-                    spec.command, stdin=subprocess.DEVNULL, stdout=log, stderr=subprocess.STDOUT,
-                    env=env, pass_fds=keep_fds, process_group=0,
-                )  # fmt: skip
-        proc = subprocess.Popen(
-            spec.command, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
-            stderr=subprocess.STDOUT, env=env, pass_fds=keep_fds, process_group=0,
-        )  # fmt: skip
-        assert proc.stdout is not None
-        log = open(log_path, "ab")  # closed by the copying thread
+            start = log.tell()
+            proc = subprocess.Popen(
+                spec.command, stdin=subprocess.DEVNULL, stdout=log, stderr=subprocess.STDOUT,
+                env=env, pass_fds=keep_fds, process_group=0,
+            )  # fmt: skip
+        if spec.name != "sim":
+            return proc
+        follow_from = open(log_path, "rb")  # closed by the following thread
+        follow_from.seek(start)
         out = getattr(sys.stdout, "buffer", None)
 
-        def copy() -> None:
-            with log:
-                _copy(proc.stdout, [log] + ([out] if out is not None else []))
+        def follow() -> None:
+            with follow_from:
+                _follow(follow_from, proc, out)
 
-        copier = threading.Thread(target=copy, name="sim-output", daemon=True)
+        copier = threading.Thread(target=follow, name="sim-output", daemon=True)
         copier.start()
         _COPIERS.append(copier)
         return proc

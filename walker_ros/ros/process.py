@@ -308,8 +308,8 @@ def watch_launcher(prog: str) -> int | None:
         return None
 
     def gone() -> None:
-        print(f"{prog}: the launcher (pid {pid}) is gone; stopping", file=sys.stderr, flush=True)
-        os.kill(os.getpid(), signal.SIGTERM)
+        os.kill(os.getpid(), signal.SIGTERM)  # first: the line below can fail (see _say)
+        _say(f"{prog}: the launcher (pid {pid}) is gone; stopping")
 
     def watch() -> None:
         try:
@@ -334,6 +334,24 @@ def watch_launcher(prog: str) -> int | None:
 
     threading.Thread(target=watch, daemon=True, name="launcher-watch").start()
     return pid
+
+
+def _say(line: str) -> None:
+    """Print ``line`` on stderr. A node whose output is a pipe to its launcher (the simulator's,
+    which the launcher shows) finds the pipe broken once the launcher is gone (SIGPIPE is
+    ignored: the write raises): from then on this process's output goes to /dev/null, so that no
+    later line - the 'published' counts, a log line - fails the node's own end. (The line was
+    printed before the SIGTERM it announced: the write raised, the watch thread died, and a
+    simulator whose launcher was killed ran on for good.)"""
+    import os
+
+    try:
+        print(line, file=sys.stderr, flush=True)
+    except OSError:
+        null = os.open(os.devnull, os.O_WRONLY)
+        for fd in (1, 2):
+            os.dup2(null, fd)
+        os.close(null)
 
 
 def _alive(pid: int) -> bool:
