@@ -64,13 +64,16 @@ typecheck: setup
 layers: setup  # the import contracts in pyproject.toml (import-linter)
 	$(ENV) lint-imports --no-cache
 
+# The in-process tier on every core (pytest-xdist; each worker claims its own ROS domain in
+# test/conftest.py), then the process tier alone: its tests start whole stacks and time them.
 unit: setup
-	$(ENV) python -m pytest -q test
+	$(ENV) python -m pytest -q -n auto --dist loadfile -m "not processes" test
+	$(ENV) python -m pytest -q -m processes test
 
 test: lint typecheck layers unit
 
 test-inproc: setup  # the in-process tier: no node or launcher started as a process
-	$(ENV) python -m pytest -q -m "not processes" test
+	$(ENV) python -m pytest -q -n auto --dist loadfile -m "not processes" test
 
 test-processes: setup  # the process tier: signals, kill -9, restarts, domains, executables
 	$(ENV) python -m pytest -q -m processes test
