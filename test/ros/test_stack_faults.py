@@ -468,8 +468,10 @@ def _stop_the_recorder(tmp_path, ros_graph, seconds: float, extra: str | None):
     assert lost.get("/clock", 0) == missing(clock_s), out
     assert lost.get("/walker/joint_states", 0) == missing(js_s), out
     sent = _published((tmp_path / "bag.logs" / "sim.log").read_text())
-    assert sent["/clock"] == len(clock_s) + lost.get("/clock", 0)
-    assert sent["/walker/joint_states"] == len(js_s) + lost.get("/walker/joint_states", 0)
+    # (the launcher's output with each: the shared-memory loss - after the stop nothing, not even
+    # the run's end, reached the recorder - failed here without saying what the launcher said)
+    assert sent["/clock"] == len(clock_s) + lost.get("/clock", 0), out
+    assert sent["/walker/joint_states"] == len(js_s) + lost.get("/walker/joint_states", 0), out
     sim = diagnostics_values(got["/diagnostics"], "/walker/sim")[-1]
     assert int(sim["recorder stalls"]) == 1, out  # the sim walked on once, and paced again:
     assert "the recorder makes progress again" in out
