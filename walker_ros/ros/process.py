@@ -197,6 +197,7 @@ class _StopSignals:
         self.code: int | None = None  # set once the node's work is done
         self._ended = threading.Event()
         self._done_at: float | None = None
+        self._sockets: tuple | None = None  # the wake-up socket pair, once installed
 
     def install(self) -> None:
         import socket
@@ -222,10 +223,9 @@ class _StopSignals:
         if threading.current_thread() is threading.main_thread():
             signal.signal(signal.SIGINT, signal.SIG_IGN)
             signal.signal(signal.SIGTERM, signal.SIG_IGN)
-        sockets = getattr(self, "_sockets", None)
-        if sockets is not None:
+        if self._sockets is not None:
             try:
-                sockets[1].send(WORK_DONE_BYTE)  # the watch thread times the teardown from now
+                self._sockets[1].send(WORK_DONE_BYTE)  # the watch times the teardown from now
             except OSError:
                 pass  # the buffer is full of signal numbers: the thread is awake anyway
 
@@ -337,12 +337,12 @@ def watch_launcher(prog: str) -> int | None:
 
 
 def _say(line: str) -> None:
-    """Print ``line`` on stderr. A node whose output is a pipe to its launcher (the simulator's,
-    which the launcher shows) finds the pipe broken once the launcher is gone (SIGPIPE is
-    ignored: the write raises): from then on this process's output goes to /dev/null, so that no
-    later line - the 'published' counts, a log line - fails the node's own end. (The line was
-    printed before the SIGTERM it announced: the write raised, the watch thread died, and a
-    simulator whose launcher was killed ran on for good.)"""
+    """Print ``line`` on stderr. A node whose output is a pipe (walker_stack's nodes write their
+    own log files, but another launcher or a `| tee` may pipe them) finds the pipe broken once
+    its reader is gone (SIGPIPE is ignored: the write raises): from then on this process's output
+    goes to /dev/null, so that no later line - the 'published' counts, a log line - fails the
+    node's own end. (The line used to come before the SIGTERM it announced: the write raised, the
+    watch thread died, and a simulator whose launcher was killed ran on for good.)"""
     import os
 
     try:
