@@ -1,8 +1,10 @@
-"""Analysis target: a 10,000-step bag analysed (tables and plots) in under a minute.
+"""Analysis targets: a 10,000-step bag analysed (tables and plots) in under 20 s, and with the
+walk's GIF in under a minute.
 
 The bag is synthesised with the package's own writer: the mid-stance, strike, reference, command,
 estimate and terrain messages of a 10,000-step run of the fast loop, and 115 joint states per step
-(the 200 Hz rate of the stack), serialized with rclpy."""
+(the 200 Hz rate of the stack), serialized with rclpy - the joint states with sim_node's own
+serializer, the bytes a recorded run holds."""
 
 from __future__ import annotations
 
@@ -14,7 +16,6 @@ from pathlib import Path
 
 def make_bag(path: Path, steps: int = 10_000, ticks_per_step: int = 115) -> int:
     from rclpy.serialization import serialize_message
-    from sensor_msgs.msg import JointState
     from walker_msgs.msg import (
         FootStrike,
         GaitReference,
@@ -27,7 +28,10 @@ def make_bag(path: Path, steps: int = 10_000, ticks_per_step: int = 115) -> int:
     from walker_ros.bag.metadata import qos_dict
     from walker_ros.bag.writer import BagWriter
     from walker_ros.core.gait.poincare import passive_gait
+    from walker_ros.core.dynamics.state import WalkerState
     from walker_ros.core.sim import fast_loop
+    from walker_ros.core.sim.sensors import SiJoints
+    from walker_ros.ros.convert import joint_state_bytes
 
     slope = 0.009
     g = passive_gait(slope)
@@ -41,16 +45,15 @@ def make_bag(path: Path, steps: int = 10_000, ticks_per_step: int = 115) -> int:
         "/walker/step_command": StepCommand,
         "/walker/slope_estimate": SlopeEstimate,
         "/walker/terrain": Terrain,
-        "/walker/joint_states": JointState,
     }
     for t, cls in topics.items():
         w.add_topic(t, cls.__module__.split(".")[0] + "/msg/" + cls.__name__, q)
+    # the joint states as sim_node serializes them (its own layout: slope frame, two joints)
+    w.add_topic("/walker/joint_states", "sensor_msgs/msg/JointState", q)
     dt = math.sqrt(9.81) / 200
     step_time = ticks_per_step * dt
     ns = 0
-    js = JointState(
-        name=["stance_leg", "hip"], position=[0.0, 0.0], velocity=[0.0, 0.0], effort=[0.0, 0.0]
-    )
+    si = SiJoints.of_robot(1.0, 9.81, 0.1)
     n = 0
     w.write("/walker/slope_estimate", ns, serialize_message(SlopeEstimate(step=-1, slope=slope)))
     for k in range(steps + 1):
@@ -86,10 +89,9 @@ def make_bag(path: Path, steps: int = 10_000, ticks_per_step: int = 115) -> int:
         w.write("/walker/step_command", ns, serialize_message(StepCommand(step=k, phi_strike=phi)))
         for i in range(ticks_per_step):
             ns = int((k * ticks_per_step + i) * 5e6)
-            js.header.stamp.sec, js.header.stamp.nanosec = divmod(ns, 1_000_000_000)
             s = i / ticks_per_step
-            js.position = [0.5 * phi * s, 0.3 + (phi - 0.3) * s]
-            w.write("/walker/joint_states", ns, serialize_message(js))
+            state = WalkerState(0.5 * phi * s, 0.0, 0.3 + (phi - 0.3) * s, 0.0)
+            w.write("/walker/joint_states", ns, joint_state_bytes(ns, state, 0.0, si))
             n += 1
         w.write(
             "/walker/foot_strike",
@@ -164,14 +166,26 @@ def run(report) -> None:
         )
         t0 = time.perf_counter()
         run = load_run(Path(d) / "bag")
-        analyze(run, Path(d) / "out", gif=True)
-        took = time.perf_counter() - t0
+        analyze(run, Path(d) / "out", gif=False)
+        plain = time.perf_counter() - t0
         assert len(run.rows) == 10_001
+        t0 = time.perf_counter()
+        run = load_run(Path(d) / "bag")
+        analyze(run, Path(d) / "out-gif", gif=True)
+        took = time.perf_counter() - t0
+    report(
+        "analysis: 10,000-step bag, tables + plots (`walker_analyze --no-gif`)",
+        f"{plain:.1f} s",
+        "20 s (target)",
+        plain / 20.0,
+        plain < 20.0,
+        f"{ticks:,} joint states as sim_node writes them; bag written in {made:.0f} s",
+    )
     report(
         "analysis: 10,000-step bag, tables + plots + GIF",
         f"{took:.1f} s",
         "60 s (target)",
         took / 60.0,
         took < 60.0,
-        f"{ticks:,} joint states; bag written in {made:.0f} s",
+        "the same bag, the walk's GIF rendered too",
     )

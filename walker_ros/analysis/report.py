@@ -8,6 +8,8 @@ import math
 from collections.abc import Callable
 from pathlib import Path
 
+import numpy as np
+
 from walker_ros.analysis import plots
 from walker_ros.analysis.run_data import DISTURBANCE_COLUMNS, RunData
 from walker_ros.analysis.sim_output import write_run
@@ -47,16 +49,22 @@ def actuator_table(run: RunData) -> tuple[dict, list[dict]]:
     ticks = run.ticks
     if ticks is None or not len(ticks):
         return units, rows
-    power = ticks.tau * ticks.phi_dot
+    # the ticks in time order, so each step's ticks [t_mid_k, t_mid_k+1) are one slice
+    order = np.argsort(ticks.time, kind="stable")
+    time = ticks.time[order]
+    torque = np.abs(ticks.tau[order])
+    power = np.abs(ticks.tau[order] * ticks.phi_dot[order])
     for a, b in zip(run.rows, run.rows[1:], strict=False):
-        sel = (ticks.time >= a.time) & (ticks.time < b.time)
-        if not sel.any():
+        if not (math.isfinite(a.time) and math.isfinite(b.time)):
+            continue
+        i, j = np.searchsorted(time, [a.time, b.time], side="left")
+        if j <= i:
             continue
         rows.append(
             {
                 "step": a.step,
-                "peak_torque_N_m": float(abs(ticks.tau[sel]).max()) * units["torque_N_m"],
-                "peak_power_W": float(abs(power[sel]).max()) * units["power_W"],
+                "peak_torque_N_m": float(torque[i:j].max()) * units["torque_N_m"],
+                "peak_power_W": float(power[i:j].max()) * units["power_W"],
                 "hip_work_J": a.hip_work * units["work_J"],  # absolute
                 "hip_work_positive_J": a.hip_work_positive * units["work_J"],
             }
