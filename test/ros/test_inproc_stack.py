@@ -257,3 +257,108 @@ def test_a_strangers_run_end_ends_no_node(tmp_path):
     _assert_refused_reported_and_recovered(
         msgs, tmp_path, 40, "slope_estimator", qos.RUN_END, lambda m: False
     )
+
+
+class _Deaf:
+    """Wraps the recorder's subscription callbacks of the per-tick topics so that their messages
+    number ``first`` to ``first + count - 1`` never arrive: what a recorder cut off from the
+    simulator for a while sees, without the stop's race with the middleware (a SIGSTOPped
+    recorder sometimes holds the simulator in the shared-memory transport instead, and then
+    nothing is lost). Those messages are counted here, per topic."""
+
+    def __init__(self, monkeypatch, first: int, count: int) -> None:
+        from walker_ros.bag import gaps
+        from walker_ros.ros.nodes.recorder_node import RecorderNode
+
+        self.first, self.count = first, count
+        self.seen: dict[str, int] = {t: 0 for t in gaps.TICK_TOPICS}
+        self.dropped: dict[str, int] = {t: 0 for t in gaps.TICK_TOPICS}
+        create = RecorderNode.create_subscription
+
+        def create_subscription(node, cls, topic, callback, *args, **kwargs):
+            if topic in self.seen:
+                callback = self.wrap(topic, callback)
+            return create(node, cls, topic, callback, *args, **kwargs)
+
+        monkeypatch.setattr(RecorderNode, "create_subscription", create_subscription)
+
+    def wrap(self, topic: str, callback):
+        def deaf(data) -> None:
+            k = self.seen[topic]
+            self.seen[topic] += 1
+            if self.first <= k < self.first + self.count:
+                self.dropped[topic] += 1
+                return
+            callback(data)
+
+        return deaf
+
+
+def test_ticks_the_recorder_never_received_are_in_its_status_the_bag_info_and_the_analysis(
+    tmp_path, monkeypatch, capfd
+):
+    """300 ticks of /clock and of the joint states that never reached the recorder, in the
+    middle of a run: the recorder writes a gap record per topic, says INCOMPLETE and ends with
+    ``DATA_LOST`` (which the launcher reports, test/cli/test_walker_stack.py), ``walker_bag info``
+    lists the gaps and exits ``DATA_DAMAGED``, and the analysis marks the run - counted against
+    the bag's own stamps and against what the simulator says it published."""
+    import json
+    import subprocess
+
+    from conftest import PYTHON
+
+    from walker_ros import exit_codes
+    from walker_ros.bag.gaps import gaps_in, summary
+    from walker_ros.bag.reader import ScanResult, scan
+
+    first, count = 400, 300
+    deaf = _Deaf(monkeypatch, first, count)
+    stack = InProcessStack(tmp_path, PAPER, steps=12)
+    sim = stack.nodes["sim"]
+    try:
+        codes = stack.run(timeout=600)
+    finally:
+        stack.shutdown()
+    out = capfd.readouterr().out
+    assert deaf.dropped == {"/clock": count, "/walker/joint_states": count}, deaf.dropped
+    assert codes["recorder"] == exit_codes.DATA_LOST, codes
+    assert {c for n, c in codes.items() if n != "recorder"} == {0}, codes
+    assert "recorder: INCOMPLETE" in out, out
+    res = ScanResult()
+    for _ in scan(stack.bag, res):
+        pass
+    assert res.complete and not res.damaged, res.problem  # the file is whole; ticks are missing
+    lost = summary(gaps_in(res.metadata))
+    assert lost == {"/clock": count, "/walker/joint_states": count}, lost
+    got = read_topics(stack.bag)
+    rate_hz = 200.0
+
+    def missing(stamps) -> int:  # independently of the gap records: the bag's own stamps
+        ticks = sorted({round(s * rate_hz) for s in stamps})
+        return ticks[-1] - ticks[0] + 1 - len(ticks)
+
+    clock_s = [m.clock.sec + m.clock.nanosec * 1e-9 for m in got["/clock"]]
+    js_s = [m.header.stamp.sec + m.header.stamp.nanosec * 1e-9 for m in got["/walker/joint_states"]]
+    assert missing(clock_s) == count and missing(js_s) == count
+    counters = sim.counters  # what the simulator says it published
+    sent = {k.removeprefix("published "): n for k, n in counters.items() if "published " in k}
+    assert sent["/clock"] == len(clock_s) + count, (sent, len(clock_s))
+    assert sent["/walker/joint_states"] == len(js_s) + count, (sent, len(js_s))
+
+    info = subprocess.run(
+        [PYTHON, "-m", "walker_ros.cli.bag", "info", str(stack.bag)],
+        capture_output=True, text=True, cwd=ROOT, timeout=120,
+    )  # fmt: skip
+    assert info.returncode == exit_codes.DATA_DAMAGED, info.stdout + info.stderr
+    assert "INCOMPLETE" in info.stdout and "lost while recording: /clock" in info.stdout
+    assert "lost while recording: /walker/joint_states" in info.stdout
+    res_a = subprocess.run(
+        [PYTHON, "-m", "walker_ros.cli.analyze", str(stack.bag), "--out", str(tmp_path / "a"),
+         "--no-gif", "--quiet"],
+        capture_output=True, text=True, cwd=ROOT, timeout=300,
+    )  # fmt: skip
+    assert res_a.returncode == 0, res_a.stderr
+    report = (tmp_path / "a" / "report.md").read_text()
+    assert "LOST DATA while recording: /clock" in report
+    summary_json = json.loads((tmp_path / "a" / "summary.json").read_text())
+    assert summary_json["ticks_lost_in_recording"] == lost

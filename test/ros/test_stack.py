@@ -25,6 +25,8 @@ from stack_helpers import (
 SCENARIO = ROOT / "config" / "scenarios" / "paper_1_push.yaml"
 
 STEPS = 6
+#: a node started by hand is gone this long after the simulator ended its run (README)
+HAND_START_END_S = 10.0
 
 TOPICS = {
     "/clock",
@@ -298,6 +300,8 @@ def test_a_graph_started_node_by_node_walks_the_launchers_walk(
     from ament_index_python.packages import get_package_share_directory
     from stack_helpers import NODES
 
+    from walker_ros.bag.reader import ScanResult, scan
+
     config = f"{get_package_share_directory('walker_ros')}/config"
     bag = tmp_path / "bag"
     scenario = ["-p", "scenario:=paper_1_push"]
@@ -319,9 +323,24 @@ def test_a_graph_started_node_by_node_walks_the_launchers_walk(
              *own.get(name, scenario)],
         )  # fmt: skip
     assert procs["sim"].proc.wait(240) == 0, procs["sim"].output()
+    sim_ended = time.monotonic()
+    # the README's promise: every node ends by itself, status 0, within 10 s of the simulator
+    # (the recorder with its bag complete) - nobody stops them here
     for name in NODES:
-        assert procs[name].stop(60) == 0, procs[name].output()
+        left = max(0.0, HAND_START_END_S - (time.monotonic() - sim_ended))
+        try:
+            status = procs[name].proc.wait(left)
+        except subprocess.TimeoutExpired:
+            status = None
+        assert status == 0, (
+            f"{name} {'still running' if status is None else f'ended with status {status}'} "
+            f"{HAND_START_END_S:g} s after the simulator ended:\n{procs[name].output()}"
+        )
         assert "ready" in procs[name].output()
+    res = ScanResult()
+    for _ in scan(bag, res):
+        pass
+    assert res.complete and not res.damaged, res.problem
     by_hand, launcher = read_topics(bag), read_topics(two_runs[0][0])
     for topic, fields in {
         "/walker/mid_stance": ("step", "time_dimensionless", "theta_dot_true", "theta_dot"),

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import csv
-import json
 import os
 import signal
 import subprocess
@@ -406,7 +405,7 @@ def test_nodes_end_with_a_killed_launcher_and_the_bag_is_closed(tmp_path, ros_gr
     assert [m.step for m in mids] == list(range(len(mids))) and len(mids) >= 4
 
 
-def _stop_the_recorder(tmp_path, ros_graph, seconds: float, extra: str | None):
+def _stop_the_recorder(tmp_path, ros_graph, seconds: float):
     """A passive 300-step run under the launcher whose recorder is SIGSTOPped for ``seconds``
     from mid-stance 12 (about 3,000 ticks): (launcher process, its output, the bag, ticks lost
     per topic by the gap records), after checking the gap records against the bag's own stamps
@@ -430,12 +429,8 @@ def _stop_the_recorder(tmp_path, ros_graph, seconds: float, extra: str | None):
     scn = write_scenario(
         tmp_path / "p.yaml", "name: p\nsteps: 300\nslope: 0.009\ncontrol: passive\n"
     )
-    params = None
-    if extra is not None:
-        params = tmp_path / "extra.yaml"
-        params.write_text(extra)
     bag = tmp_path / "bag"
-    proc = start_stack(bag, scn, extra_params=params)
+    proc = start_stack(bag, scn)
     try:
         ros_graph.spin_until(lambda: any(m.step >= 12 for m in mids), 120, "mid-stance 12")
         recs = [p for p, c in descendants(proc.pid).items() if "/recorder_node " in c]
@@ -484,37 +479,9 @@ def test_a_recorder_stopped_for_8_s_loses_nothing_or_the_launcher_says_so(tmp_pa
     the launcher exited 0."""
     from walker_ros import exit_codes
 
-    proc, out, _bag, lost = _stop_the_recorder(tmp_path, ros_graph, 8.0, None)
+    proc, out, _bag, lost = _stop_the_recorder(tmp_path, ros_graph, 8.0)
     expected = exit_codes.DATA_LOST if lost else exit_codes.OK
     assert proc.returncode == expected, (lost, out)
-
-
-def test_ticks_the_recorder_never_received_are_in_the_bag_info_analysis_and_launcher_status(
-    tmp_path, ros_graph
-):
-    """Without the simulator's acknowledgement waits (``ack_every_ticks: 0``) a recorder stopped
-    for 8 s does lose ticks; the launcher, ``walker_bag info`` and the analysis say which."""
-    from walker_ros import exit_codes
-
-    extra = "/**/sim:\n  ros__parameters:\n    ack_every_ticks: 0\n"
-    proc, out, bag, lost = _stop_the_recorder(tmp_path, ros_graph, 8.0, extra)
-    assert lost.get("/clock", 0) > 0 and lost.get("/walker/joint_states", 0) > 0, out
-    assert proc.returncode == exit_codes.DATA_LOST, out
-    assert "LOST DATA" in out and "recorder: INCOMPLETE" in out
-    info = _walker_bag("info", bag)
-    assert info.returncode == exit_codes.DATA_DAMAGED, info.stdout
-    assert "INCOMPLETE" in info.stdout and "lost while recording: /clock" in info.stdout
-    assert "lost while recording: /walker/joint_states" in info.stdout
-    res_a = subprocess.run(
-        [PYTHON, "-m", "walker_ros.cli.analyze", str(bag), "--out", str(tmp_path / "a"),
-         "--no-gif", "--quiet"],
-        capture_output=True, text=True, cwd=ROOT, timeout=300,
-    )  # fmt: skip
-    assert res_a.returncode == 0, res_a.stderr
-    report = (tmp_path / "a" / "report.md").read_text()
-    assert "LOST DATA while recording: /clock" in report
-    summary = json.loads((tmp_path / "a" / "summary.json").read_text())
-    assert summary["ticks_lost_in_recording"] == lost
 
 
 def _kill_controllers_under_the_launcher(tmp_path, ros_graph, victims, env_extra=None):

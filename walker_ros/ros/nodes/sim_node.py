@@ -347,10 +347,12 @@ class SimNode(WalkerNode):
             + (f", {self.proto.late_ticks} late ticks" if realtime else "")
         )
         if out.code == 0:
-            self.set_status(DiagnosticStatus.OK, f"finished: {out.why}")
-        else:
-            self.publish_diagnostics()
+            self.diag_level, self.diag_message = DiagnosticStatus.OK, f"finished: {out.why}"
+        # the run's last status with its final counters, always (a reader that lagged - a stopped
+        # recorder - may have lost an earlier one), acknowledged like the events below
+        self.publish_diagnostics()
         for pub in (
+            self._diag_pub,
             self.pub_mid,
             self.pub_contact,
             self.pub_strike,
