@@ -27,8 +27,8 @@ def make_bag(path: Path, steps: int = 10_000, ticks_per_step: int = 115) -> int:
 
     from walker_ros.bag.metadata import qos_dict
     from walker_ros.bag.writer import BagWriter
-    from walker_ros.core.gait.poincare import passive_gait
     from walker_ros.core.dynamics.state import WalkerState
+    from walker_ros.core.gait.poincare import passive_gait
     from walker_ros.core.sim import fast_loop
     from walker_ros.core.sim.sensors import SiJoints
     from walker_ros.ros.convert import joint_state_bytes

@@ -92,7 +92,7 @@ def tick_profile(logs: Path, ticks: int, wall: float) -> list[tuple[str, str]]:
 
     per: dict[str, dict[str, float]] = {}
     for log in sorted(logs.glob("*.log")):
-        for node, kind, _topic, _n, secs in parse(log.read_text(errors="replace")):
+        for node, kind, _topic, _n, secs, _longest in parse(log.read_text(errors="replace")):
             d = per.setdefault(node.rsplit("/", 1)[-1], {"take": 0.0, "check": 0.0, "publish": 0.0})
             d[kind] = d.get(kind, 0.0) + secs
     us = 1e6 / ticks

@@ -2,7 +2,8 @@
 ``take`` - a message's whole handling, from the executor handing over its bytes (the owner check,
 decoding, the core call and what it publishes); ``check`` - the owner check alone; ``publish`` -
 inside ``publish`` (serialisation and the middleware's write). Each node prints its table when it
-ends (``profile <node> <kind> <topic> <count> <total s>``); ``make bench`` turns the tables of a
+ends (``profile <node> <kind> <topic> <count> <total s> <longest s>``: the longest single call
+is what makes a realtime tick late); ``make bench`` turns the tables of a
 lockstep run into microseconds per control tick (benchmarks/ros_loop.py)."""
 
 from __future__ import annotations
@@ -19,10 +20,10 @@ def enabled() -> bool:
 
 
 class Profile:
-    """Seconds and counts by (kind, topic)."""
+    """Count, total seconds and the longest call's seconds by (kind, topic)."""
 
     def __init__(self) -> None:
-        self.table: dict[tuple[str, str], list] = defaultdict(lambda: [0, 0.0])
+        self.table: dict[tuple[str, str], list] = defaultdict(lambda: [0, 0.0, 0.0])
 
     def timed(self, kind: str, topic: str, fn):
         """``fn`` with its calls counted and timed under (kind, topic)."""
@@ -34,24 +35,29 @@ class Profile:
             try:
                 return fn(*args)
             finally:
+                dt = clock() - t0
                 row[0] += 1
-                row[1] += clock() - t0
+                row[1] += dt
+                if dt > row[2]:
+                    row[2] = dt
 
         return wrapper
 
     def lines(self, node: str) -> list[str]:
         return [
-            f"profile {node} {kind} {topic} {n} {s:.6f}"
-            for (kind, topic), (n, s) in sorted(self.table.items())
+            f"profile {node} {kind} {topic} {n} {s:.6f} {longest:.6f}"
+            for (kind, topic), (n, s, longest) in sorted(self.table.items())
             if n
         ]
 
 
-def parse(text: str) -> list[tuple[str, str, str, int, float]]:
-    """The ``profile`` lines of a log: (node, kind, topic, count, seconds)."""
+def parse(text: str) -> list[tuple[str, str, str, int, float, float]]:
+    """The ``profile`` lines of a log: (node, kind, topic, count, seconds, longest call's
+    seconds)."""
     out = []
     for line in text.splitlines():
         parts = line.split()
-        if len(parts) == 6 and parts[0] == "profile":
-            out.append((parts[1], parts[2], parts[3], int(parts[4]), float(parts[5])))
+        if len(parts) == 7 and parts[0] == "profile":
+            node, kind, topic = parts[1:4]
+            out.append((node, kind, topic, int(parts[4]), float(parts[5]), float(parts[6])))
     return out
