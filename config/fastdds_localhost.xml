@@ -16,12 +16,6 @@
       <transport_descriptor>
         <transport_id>walker_shm</transport_id>
         <type>SHM</type>
-        <!-- A reader's shared-memory port is declared dead after this long without progress
-             (default 1 s), and writer and reader then each open a new one; a reader that was
-             stopped (SIGSTOP, a debugger) for longer than that could come back on a port no
-             writer pushes to, deaf for the rest of the run. The price: a writer may be held
-             up to this long by a reader that is stopped. docs/reliability.md -->
-        <healthy_check_timeout_ms>30000</healthy_check_timeout_ms>
       </transport_descriptor>
     </transport_descriptors>
     <participant profile_name="walker_localhost" is_default_profile="true">

@@ -25,7 +25,7 @@ from stack_helpers import (
 SCENARIO = ROOT / "config" / "scenarios" / "paper_1_push.yaml"
 
 STEPS = 6
-#: a node started by hand is gone this long after the simulator ended its run (README)
+#: a node started by hand is gone this long after the simulator ended its run (#22)
 HAND_START_END_S = 10.0
 
 TOPICS = {
@@ -324,7 +324,7 @@ def test_a_graph_started_node_by_node_walks_the_launchers_walk(
         )  # fmt: skip
     assert procs["sim"].proc.wait(240) == 0, procs["sim"].output()
     sim_ended = time.monotonic()
-    # the README's promise: every node ends by itself, status 0, within 10 s of the simulator
+    # the README: every node ends by itself (status 0) when the simulator ends; #22: within 10 s
     # (the recorder with its bag complete) - nobody stops them here
     for name in NODES:
         left = max(0.0, HAND_START_END_S - (time.monotonic() - sim_ended))

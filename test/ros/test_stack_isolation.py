@@ -232,7 +232,16 @@ def test_a_stranger_in_another_process_is_refused_while_it_publishes_and_the_run
         ros_graph.spin_until(lambda: pub.get_subscription_count() >= 3, 60, "matching")
         pub.publish(FootStrike(step=BIG - 1, phi_before=-0.2, stance_angle_to_gravity=0.1))
         at = max(seen)
-        ros_graph.spin_until(lambda: max(seen) >= at + 2, 600, "two more steps")
+        log_path = tmp_path / "bag.logs" / "slope_estimator.log"
+        named = "walker_test_probe publishes on /walker/foot_strike"
+        # the stranger stays until the estimator's graph has named it (a new participant's node
+        # names took over 2 s to be discovered under the full suite; gone before that, its
+        # message was refused as 'held ..., which then left' and the stranger never named)
+        ros_graph.spin_until(
+            lambda: max(seen) >= at + 2 and named in log_path.read_text(errors="replace"),
+            120,
+            "two more steps and the estimator naming the stranger",
+        )
         node.destroy_publisher(pub)
         ros_graph.spin_until(lambda: proc.poll() is not None, 900, "the run to end")
         out = _finish(proc)
@@ -245,8 +254,8 @@ def test_a_stranger_in_another_process_is_refused_while_it_publishes_and_the_run
     assert [m.step for m in msgs["/walker/mid_stance"]] == list(range(PAPER_STEPS + 1))
     assert all(e.step != BIG - 1 for e in msgs["/walker/slope_estimate"])
     assert rejected_by(msgs, "slope_estimator").get(qos.FOOT_STRIKE, 0) >= 1
-    log = (tmp_path / "bag.logs" / "slope_estimator.log").read_text()
-    assert "walker_test_probe publishes on /walker/foot_strike" in log, log[-2000:]
+    log = log_path.read_text()
+    assert named in log, log[-2000:]
     sim = [
         {kv.key: kv.value for kv in st.values}
         for d in msgs["/diagnostics"]
