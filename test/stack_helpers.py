@@ -79,6 +79,23 @@ def read_topics(bag: Path) -> dict[str, list]:
     return out
 
 
+def tick_stamps_s(got: dict[str, list]) -> dict[str, list[float]]:
+    """The stamps (s) of the per-tick topics read from a bag (``read_topics``)."""
+    return {
+        "/clock": [m.clock.sec + m.clock.nanosec * 1e-9 for m in got["/clock"]],
+        "/walker/joint_states": [
+            m.header.stamp.sec + m.header.stamp.nanosec * 1e-9 for m in got["/walker/joint_states"]
+        ],
+    }
+
+
+def ticks_missing(stamps_s: list[float], rate_hz: float) -> int:
+    """Ticks missing between the first and last of ``stamps_s``, from the stamps alone
+    (independently of a bag's gap records)."""
+    ticks = sorted({round(s * rate_hz) for s in stamps_s})
+    return ticks[-1] - ticks[0] + 1 - len(ticks)
+
+
 def metadata_counts(bag: Path) -> dict[str, int]:
     meta = yaml.safe_load((bag / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
     return {

@@ -14,6 +14,8 @@ from stack_helpers import (
     read_topics,
     rejected_by,
     run_walker_sim,
+    tick_stamps_s,
+    ticks_missing,
 )
 
 PAPER = ROOT / "config" / "scenarios" / "paper_1_push.yaml"
@@ -330,16 +332,9 @@ def test_ticks_the_recorder_never_received_are_in_its_status_the_bag_info_and_th
     assert res.complete and not res.damaged, res.problem  # the file is whole; ticks are missing
     lost = summary(gaps_in(res.metadata))
     assert lost == {"/clock": count, "/walker/joint_states": count}, lost
-    got = read_topics(stack.bag)
-    rate_hz = 200.0
-
-    def missing(stamps) -> int:  # independently of the gap records: the bag's own stamps
-        ticks = sorted({round(s * rate_hz) for s in stamps})
-        return ticks[-1] - ticks[0] + 1 - len(ticks)
-
-    clock_s = [m.clock.sec + m.clock.nanosec * 1e-9 for m in got["/clock"]]
-    js_s = [m.header.stamp.sec + m.header.stamp.nanosec * 1e-9 for m in got["/walker/joint_states"]]
-    assert missing(clock_s) == count and missing(js_s) == count
+    stamps = tick_stamps_s(read_topics(stack.bag))
+    clock_s, js_s = stamps["/clock"], stamps["/walker/joint_states"]
+    assert ticks_missing(clock_s, 200.0) == count and ticks_missing(js_s, 200.0) == count
     counters = sim.counters  # what the simulator says it published
     sent = {k.removeprefix("published "): n for k, n in counters.items() if "published " in k}
     assert sent["/clock"] == len(clock_s) + count, (sent, len(clock_s))

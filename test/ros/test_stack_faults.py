@@ -21,6 +21,8 @@ from stack_helpers import (
     run_walker_sim,
     running,
     start_stack,
+    tick_stamps_s,
+    ticks_missing,
     write_scenario,
 )
 
@@ -452,16 +454,10 @@ def _stop_the_recorder(tmp_path, ros_graph, seconds: float):
     assert res.complete, out  # the file itself is whole; what is missing never reached it
     lost = summary(gaps_in(res.metadata))
     got = read_topics(bag)
-    rate = 200.0
-
-    def missing(stamps) -> int:  # independently of the gap records: the bag's own stamps
-        ticks = sorted({round(s * rate) for s in stamps})
-        return ticks[-1] - ticks[0] + 1 - len(ticks)
-
-    clock_s = [m.clock.sec + m.clock.nanosec * 1e-9 for m in got["/clock"]]
-    js_s = [m.header.stamp.sec + m.header.stamp.nanosec * 1e-9 for m in got["/walker/joint_states"]]
-    assert lost.get("/clock", 0) == missing(clock_s), out
-    assert lost.get("/walker/joint_states", 0) == missing(js_s), out
+    stamps = tick_stamps_s(got)
+    clock_s, js_s = stamps["/clock"], stamps["/walker/joint_states"]
+    assert lost.get("/clock", 0) == ticks_missing(clock_s, 200.0), out
+    assert lost.get("/walker/joint_states", 0) == ticks_missing(js_s, 200.0), out
     sent = _published((tmp_path / "bag.logs" / "sim.log").read_text())
     # (the launcher's output with each: the shared-memory loss - after the stop nothing, not even
     # the run's end, reached the recorder - failed here without saying what the launcher said)
