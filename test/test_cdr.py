@@ -100,3 +100,37 @@ def test_non_finite_joint_values_are_rejected():
     bad = joint_state_bytes(0, WalkerState(math.nan, -0.3, 0.1, 0.0), 0.0, SI)
     with pytest.raises(ValueError, match="non-finite"):
         walker_state_from_joint_state_cdr(JOINT_STATE_CDR.unpack(bad), SI)
+
+
+def test_unpack_many_is_unpack_of_each_message_in_order():
+    """The batch reader (the analysis' joint states) against ``unpack`` one by one, over a mix
+    of the sim's bytes, rclpy's (junk in the padding), other shapes, truncated and foreign bytes
+    and one whose fixed byte (the frame) differs at the same length."""
+    import random
+
+    rng = random.Random(5)
+    blobs = []
+    for i in range(400):
+        s = WalkerState(*(rng.uniform(-1, 1) for _ in range(4)))
+        ns = rng.choice(STAMPS)
+        good = joint_state_bytes(ns, s, rng.uniform(-1, 1), SI)
+        kind = i % 8
+        if kind == 0:
+            good = serialize_message(joint_state_msg(ns_to_time(ns), s, 0.25, SI))
+        elif kind == 1:
+            good = good[:-3]
+        elif kind == 2:
+            good = good.replace(b"slope", b"slopf")  # same length, another frame
+        elif kind == 3:
+            good = b"\x00\x01\x00\x00" + bytes(rng.randrange(256) for _ in range(len(good) - 4))
+        elif kind == 4:
+            good = b""
+        blobs.append(good)
+    values, ok = cdr.JOINT_STATE.unpack_many(blobs)
+    each = [cdr.JOINT_STATE.unpack(b) for b in blobs]
+    assert ok.tolist() == [v is not None for v in each]
+    assert 0 < ok.sum() < len(blobs)
+    got = [tuple(rec.item()) for rec in values]
+    assert got == [v for v in each if v is not None]
+    none, ok0 = cdr.JOINT_STATE.unpack_many([])
+    assert len(none) == 0 and len(ok0) == 0

@@ -19,6 +19,8 @@ from __future__ import annotations
 import struct
 from collections.abc import Sequence
 
+import numpy as np
+
 _HEADER = b"\x00\x01\x00\x00"  # CDR, little endian
 
 
@@ -136,6 +138,35 @@ class FixedLayout:
         for off, st, _n in self._runs:
             out += st.unpack_from(data, off)
         return out
+
+    def unpack_many(self, blobs: Sequence[bytes]) -> tuple[np.ndarray, np.ndarray]:
+        """``unpack`` of many messages at once: (values, ok). ``ok[i]`` is whether ``blobs[i]``
+        is this layout (``unpack`` would not return None); ``values`` is a structured array with
+        one record per blob that is (fields ``s0``, ``s1``, ... in slot order), in the order of
+        the blobs. The same checks as ``unpack``: length, then every fixed byte."""
+        n = len(blobs)
+        sizes = np.fromiter(map(len, blobs), dtype=np.int64, count=n)
+        ok = sizes == self.size
+        kept = blobs if ok.all() else [b for b, g in zip(blobs, ok, strict=True) if g]
+        joined = b"".join(kept)
+        raw = np.frombuffer(joined, dtype=np.uint8).reshape(-1, self.size)
+        good = np.ones(len(raw), dtype=bool)
+        for a, b, ref in self._fixed_ranges:
+            good &= (raw[:, a:b] == np.frombuffer(ref, dtype=np.uint8)).all(axis=1)
+        values = np.frombuffer(joined, dtype=self._record_dtype())[good]
+        ok[np.flatnonzero(ok)[~good]] = False
+        return values, ok
+
+    def _record_dtype(self) -> np.dtype:
+        """The numpy record of one message: each slot at its offset, little endian."""
+        return np.dtype(
+            {
+                "names": [f"s{i}" for i in range(len(self._slots))],
+                "formats": [np.dtype(fmt) for _, fmt in self._slots],
+                "offsets": [off for off, _ in self._slots],
+                "itemsize": self.size,
+            }
+        )
 
 
 def joint_state_layout(names: Sequence[str], frame_id: str) -> FixedLayout:

@@ -24,8 +24,9 @@ def test_re_sent_joint_states_are_counted_once():
     rows = [(t, 0.1 * k, -0.3, 0.2, -0.1, 0.5 * k) for k, t in enumerate(ns)]
     with_dup = [*rows[:3], rows[2], *rows[3:]]
     si = SiJoints.of_robot(1.0, 9.81, 0.01)
-    a = _ticks_from_joint_states(rows, rate, si)
-    b = _ticks_from_joint_states(with_dup, rate, si)
+    a = _ticks_from_joint_states([np.array(rows)], rate, si)
+    # the copy arrives in a later block of decoded joint states
+    b = _ticks_from_joint_states([np.array(with_dup[:3]), np.array(with_dup[3:])], rate, si)
     assert b.tick.tolist() == [0.0, 1.0, 2.0, 3.0]
     # the joint states are SI (rad/s, N m); the ticks are in the core's units
     assert a.theta_dot.tolist() == pytest.approx([0.2 / math.sqrt(9.81)] * 4, rel=1e-15)
@@ -62,6 +63,52 @@ def test_an_alias_bomb_attached_to_a_bag_is_refused_with_a_warning(tmp_path):
     run = load_run(tmp_path / "bag")
     assert [r.step for r in run.rows] == [0, 1, 2] and run.scenario is None
     assert any("aliases are not allowed" in w for w in run.warnings), run.warnings
+
+
+def test_joint_states_of_any_layout_are_read_in_their_order_and_foreign_bytes_counted(
+    tmp_path, monkeypatch
+):
+    """The sim's joint-state bytes are decoded in batches, any other JointState (another frame, a
+    republished bag) one by one: the ticks come out in the order recorded, across batch
+    boundaries, and bytes that are no JointState are skipped and counted."""
+    from rclpy.serialization import serialize_message
+    from walker_msgs.msg import MidStance
+
+    from walker_ros import cdr
+    from walker_ros.analysis import run_data
+    from walker_ros.bag.metadata import qos_dict
+    from walker_ros.bag.writer import BagWriter
+    from walker_ros.core.dynamics.state import WalkerState
+    from walker_ros.core.sim.sensors import SiJoints
+    from walker_ros.ros.convert import joint_state_msg, ns_to_time
+
+    monkeypatch.setattr(run_data, "_JS_BATCH", 7)  # several batches, each with both kinds
+    si = SiJoints.of_robot(1.0, 9.81, 0.01)
+    w = BagWriter(tmp_path / "bag")
+    q = [qos_dict("reliable", "volatile", 10)]
+    w.add_topic("/walker/mid_stance", "walker_msgs/msg/MidStance", q)
+    w.add_topic("/walker/joint_states", "sensor_msgs/msg/JointState", q)
+    w.write("/walker/mid_stance", 1, serialize_message(MidStance(step=0)))
+    thetas = []
+    for k in range(40):
+        ns = k * 5_000_000
+        s = WalkerState(0.01 * k, 0.0, -0.2, 0.0)
+        if k % 10 == 9:  # not a JointState at all
+            data = b"\x00\x01\x00\x00" + b"\xff" * 5
+        elif k % 3 == 1:  # another frame: the general decoder
+            msg = joint_state_msg(ns_to_time(ns), s, 0.0, si)
+            msg.header.frame_id = "base_link"
+            data = serialize_message(msg)
+        else:
+            data = cdr.JOINT_STATE.pack(*divmod(ns, 1_000_000_000), s.theta, s.phi, 0, 0, 0, 0)
+        if k % 10 != 9:
+            thetas.append(s.theta)
+        w.write("/walker/joint_states", ns + 2, data)
+    w.close()
+    run = run_data.load_run(tmp_path / "bag")
+    assert run.ticks.theta.tolist() == thetas
+    assert run.ticks.tick.tolist() == [round(t * 100) for t in thetas]
+    assert any("skipped 4 message(s) on /walker/joint_states" in m for m in run.warnings)
 
 
 # -- the lambda of each step: from its step command (walker_msgs/StepCommand.dclf_lambda) -------

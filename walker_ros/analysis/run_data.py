@@ -198,7 +198,8 @@ def _load_bag(path: Path, progress: Callable[[str], None] | None) -> RunData:
     res = ScanResult()
     dec: Decoders | None = None
     by_topic: dict[str, list] = {t: [] for t in WANTED}
-    js_rows: list[tuple] = []
+    js_rows: list[np.ndarray] = []  # (n, 6) blocks: stamp ns, theta, phi, theta', phi', effort
+    js_batch: list[tuple] = []  # (channel, bytes) of joint states not yet decoded
     undecodable: dict[str, int] = {}
     # the DCLF node's lambda changes and its step commands, in the order they were recorded
     # (for a bag whose step commands do not carry their lambda)
@@ -211,15 +212,10 @@ def _load_bag(path: Path, progress: Callable[[str], None] | None) -> RunData:
         if ch.topic not in WANTED:
             continue
         if ch.topic == "/walker/joint_states":
-            row = _joint_state_row(msg.data)
-            if row is None:  # not the sim's layout: the general decoder
-                if dec is None:
-                    dec = Decoders(res)
-                row = _joint_state_row_general(dec, ch, msg.data)
-            if row is None:
-                undecodable[ch.topic] = undecodable.get(ch.topic, 0) + 1
-            else:
-                js_rows.append(row)
+            js_batch.append((ch, msg.data))
+            if len(js_batch) == _JS_BATCH:
+                dec = _joint_state_rows(js_batch, js_rows, dec, res, undecodable)
+                js_batch = []
             continue
         if dec is None:
             dec = Decoders(res)
@@ -240,6 +236,8 @@ def _load_bag(path: Path, progress: Callable[[str], None] | None) -> RunData:
             if carried is not None:
                 lambda_log.append(("carried", float(carried)))
         by_topic[ch.topic].append(m)
+    if js_batch:
+        dec = _joint_state_rows(js_batch, js_rows, dec, res, undecodable)
     if not res.is_mcap:
         raise RunDataError(f"{path}: {res.problem}")
     if not by_topic["/walker/mid_stance"]:
@@ -395,13 +393,35 @@ def _time(m) -> float:
     return float(m.time if t is None else t)
 
 
-def _joint_state_row(data: bytes) -> tuple | None:
-    """(stamp ns, theta, phi, theta', phi', hip effort) from the sim's joint-state bytes."""
-    v = cdr.JOINT_STATE.unpack(data)
-    if v is None:
-        return None
-    sec, nsec, th, ph, thd, phd, _, eff = v
-    return sec * 1_000_000_000 + nsec, th, ph, thd, phd, eff
+_JS_BATCH = 65536  # joint states decoded at once (bounds the bytes held: about 8 MB)
+
+
+def _joint_state_rows(
+    batch: list[tuple], out: list[np.ndarray], dec: Decoders | None, res: ScanResult, bad: dict
+) -> Decoders | None:
+    """Append to ``out`` the (stamp ns, theta, phi, theta', phi', hip effort) rows of a batch of
+    (channel, joint-state bytes), in their order: the sim's layout decoded all at once, any other
+    by the general decoder (which is returned, made if needed); a message that is neither is
+    counted in ``bad``."""
+    values, ok = cdr.JOINT_STATE.unpack_many([data for _, data in batch])
+    rows = np.full((len(batch), 6), np.nan)
+    if len(values):  # slots: sec, nanosec, theta, phi, theta', phi', stance effort, hip effort
+        rows[ok, 0] = values["s0"].astype(np.int64) * 1_000_000_000 + values["s1"]
+        for col, slot in enumerate(("s2", "s3", "s4", "s5", "s7"), start=1):
+            rows[ok, col] = values[slot]
+    keep = ok.copy()
+    for i in np.flatnonzero(~ok):  # not the sim's layout: the general decoder
+        if dec is None:
+            dec = Decoders(res)
+        ch, data = batch[i]
+        row = _joint_state_row_general(dec, ch, data)
+        if row is None:
+            bad[ch.topic] = bad.get(ch.topic, 0) + 1
+        else:
+            rows[i] = row
+            keep[i] = True
+    out.append(rows[keep])
+    return dec
 
 
 def _joint_state_row_general(dec: Decoders, ch, data: bytes) -> tuple | None:
@@ -418,12 +438,12 @@ def _joint_state_row_general(dec: Decoders, ch, data: bytes) -> tuple | None:
     return st.sec * 1_000_000_000 + st.nanosec, *m.position, *m.velocity, eff
 
 
-def _ticks_from_joint_states(js_rows: list[tuple], rate: float, si: SiJoints) -> Ticks:
+def _ticks_from_joint_states(js_rows: list[np.ndarray], rate: float, si: SiJoints) -> Ticks:
     """The per-tick samples of the joint states (SI: rad/s, N m) in the core's units."""
-    if not js_rows:
+    a = np.concatenate(js_rows) if js_rows else np.zeros((0, 6))
+    if not len(a):
         z = np.zeros(0)
         return Ticks(z, z, z, z, z, z, z)
-    a = np.array(js_rows, dtype=float)
     # A joint state sim_node re-sent while it waited for a restarted controller is a duplicate.
     _, first = np.unique(a[:, 0], return_index=True)
     a = a[np.sort(first)]
