@@ -42,6 +42,7 @@ $(STAMP_BUILD): $(STAMP_VENV) $(MSG_SOURCES) $(PKG_SOURCES)
 	    -DPython3_EXECUTABLE=$(CURDIR)/$(VPY) -DBUILD_TESTING=OFF
 	$(ENV) python -m walker_ros.core.dynamics.kernel  # compile the numba kernels into their cache
 	$(ENV) python -m walker_ros.core.control.swing_control
+	$(ENV) python -m walker_ros.core.control.stance_filter
 	@touch $@
 
 demo: setup

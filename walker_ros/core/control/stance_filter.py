@@ -59,6 +59,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from walker_ros.core.dynamics.jit import njit
 from walker_ros.core.dynamics.state import WalkerState
 
 RATE_NOISE_FACTOR = 10.0  # rate noise std per angle noise std (sensors.VELOCITY_NOISE_FACTOR)
@@ -76,12 +77,14 @@ _H = np.array(
 )
 
 
+@njit(cache=True, nogil=True)
 def _f(a: float, ad: float, p: float, pd: float, tau: float) -> tuple[float, float, float, float]:
     """(alpha', alpha'', phi', phi'') of eq. 4 in alpha = theta - gamma."""
     sa = math.sin(a)
     return ad, sa, pd, math.sin(p) * (ad * ad - math.cos(a)) + sa - tau
 
 
+@njit(cache=True, nogil=True)
 def propagate(
     a: float, ad: float, p: float, pd: float, tau: float, h: float, substeps: int = 2
 ) -> tuple[float, float, float, float]:
@@ -101,18 +104,139 @@ def propagate(
     return a, ad, p, pd
 
 
+@njit(cache=True, nogil=True)
 def _jacobian(a: float, ad: float, p: float) -> np.ndarray:
     """A = df/dx of the model at (alpha, theta', phi) (gamma does not enter: alpha does)."""
     sa, ca, sp = math.sin(a), math.cos(a), math.sin(p)
-    return np.array(
-        [
-            [0.0, 1.0, 0.0, 0.0, 0.0],
-            [ca, 0.0, 0.0, 0.0, 0.0],
-            [0.0, 0.0, 0.0, 1.0, 0.0],
-            [sp * sa + ca, 2.0 * sp * ad, math.cos(p) * (ad * ad - ca), 0.0, 0.0],
-            [0.0, 0.0, 0.0, 0.0, 0.0],
-        ]
-    )
+    j = np.zeros((5, 5))
+    j[0, 1] = 1.0
+    j[1, 0] = ca
+    j[2, 3] = 1.0
+    j[3, 0] = sp * sa + ca
+    j[3, 1] = 2.0 * sp * ad
+    j[3, 2] = math.cos(p) * (ad * ad - ca)
+    return j
+
+
+@njit(cache=True, nogil=True)
+def _sandwich(f: np.ndarray, c: np.ndarray) -> np.ndarray:
+    """f c f^T for small square matrices (loops: no BLAS call for a 5 x 5)."""
+    n = c.shape[0]
+    fc = np.zeros((n, n))
+    for i in range(n):
+        for k in range(n):
+            fik = f[i, k]
+            if fik != 0.0:
+                for j in range(n):
+                    fc[i, j] += fik * c[k, j]
+    out = np.zeros((n, n))
+    for i in range(n):
+        for j in range(n):
+            acc = 0.0
+            for k in range(n):
+                acc += fc[i, k] * f[j, k]
+            out[i, j] = acc
+    return out
+
+
+@njit(cache=True, nogil=True)
+def predict_kernel(
+    x: np.ndarray, cov: np.ndarray, tau: float, h: float, rate_q_per_time: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """The EKF prediction over ``h`` with ``tau`` held: the state by RK4 of the model (in
+    steps of at most 0.008), the covariance through F = I + A h + (A h)^2 / 2 (A the model's
+    Jacobian at the start) plus the rate random walk (``rate_q_per_time`` h on theta', phi')."""
+    a, ad, p, pd, g = x[0], x[1], x[2], x[3], x[4]
+    big_a = _jacobian(a, ad, p) * h
+    f = np.eye(5) + big_a + 0.5 * (big_a @ big_a)
+    n = max(1, math.ceil(h / 0.008))
+    a, ad, p, pd = propagate(a, ad, p, pd, tau, h, n)
+    x_new = np.array([a, ad, p, pd, g])
+    cov_new = _sandwich(f, cov)
+    q = rate_q_per_time * h
+    cov_new[1, 1] += q
+    cov_new[3, 3] += q
+    return x_new, cov_new
+
+
+@njit(cache=True, nogil=True)
+def update_kernel(
+    x: np.ndarray, cov: np.ndarray, z: np.ndarray, r_diag: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, float]:
+    """The EKF measurement update with z = (theta, theta', phi, phi') = H x + noise, H the
+    module's ``_H`` (theta = alpha + gamma) and the noise variances ``r_diag``: the gain
+    K = P H^T S^-1 (S = H P H^T + R, solved by Cholesky), the covariance in Joseph form
+    (I - K H) P (I - K H)^T + K R K^T; returns (x, P, the log-likelihood of z under the
+    prediction without its constant, -(y^T S^-1 y + ln det S) / 2)."""
+    y = np.empty(4)
+    y[0] = z[0] - (x[0] + x[4])
+    for i in range(1, 4):
+        y[i] = z[i] - x[i]
+    ph = np.empty((5, 4))  # P H^T
+    for i in range(5):
+        ph[i, 0] = cov[i, 0] + cov[i, 4]
+        for j in range(1, 4):
+            ph[i, j] = cov[i, j]
+    s = np.empty((4, 4))  # H P H^T + R
+    for j in range(4):
+        s[0, j] = ph[0, j] + ph[4, j]
+        for i in range(1, 4):
+            s[i, j] = ph[i, j]
+    for i in range(4):
+        s[i, i] += r_diag[i]
+    low = np.zeros((4, 4))  # Cholesky factor of s (s is symmetric positive definite)
+    for i in range(4):
+        for j in range(i + 1):
+            acc = 0.5 * (s[i, j] + s[j, i])
+            for k in range(j):
+                acc -= low[i, k] * low[j, k]
+            if i == j:
+                low[i, i] = math.sqrt(acc)
+            else:
+                low[i, j] = acc / low[j, j]
+    # gain: K^T = S^-1 (P H^T)^T, by the two triangular solves per column of P H^T
+    k = np.empty((5, 4))
+    for r in range(5):
+        w = np.empty(4)
+        for i in range(4):
+            acc = ph[r, i]
+            for m in range(i):
+                acc -= low[i, m] * w[m]
+            w[i] = acc / low[i, i]
+        for i in range(3, -1, -1):
+            acc = w[i]
+            for m in range(i + 1, 4):
+                acc -= low[m, i] * k[r, m]
+            k[r, i] = acc / low[i, i]
+    # log-likelihood: y^T S^-1 y = |L^-1 y|^2, ln det S = 2 sum ln L_ii
+    w = np.empty(4)
+    quad, logdet = 0.0, 0.0
+    for i in range(4):
+        acc = y[i]
+        for m in range(i):
+            acc -= low[i, m] * w[m]
+        w[i] = acc / low[i, i]
+        quad += w[i] * w[i]
+        logdet += 2.0 * math.log(low[i, i])
+    x_new = x.copy()
+    for r in range(5):
+        acc = 0.0
+        for i in range(4):
+            acc += k[r, i] * y[i]
+        x_new[r] += acc
+    ikh = np.eye(5)  # I - K H; the columns of K H: K's four, and K's first again for gamma
+    for r in range(5):
+        for c in range(4):
+            ikh[r, c] -= k[r, c]
+        ikh[r, 4] -= k[r, 0]
+    cov_new = _sandwich(ikh, cov)
+    for i in range(5):
+        for j in range(5):
+            acc = 0.0
+            for m in range(4):
+                acc += k[i, m] * r_diag[m] * k[j, m]
+            cov_new[i, j] += acc
+    return x_new, cov_new, -0.5 * (quad + logdet)
 
 
 @dataclass(frozen=True)
@@ -140,7 +264,8 @@ class StanceSwingFilter:
         self.params = params
         s = params.angle_noise_std
         r = RATE_NOISE_FACTOR * s
-        self._r = np.diag([s * s, r * r, s * s, r * r])
+        self._r_diag = np.array([s * s, r * r, s * s, r * r])
+        self._r = np.diag(self._r_diag)
         self.x: np.ndarray | None = None  # (alpha, theta', phi, phi', gamma)
         self.cov = np.zeros((5, 5))
         self.time = 0.0
@@ -213,31 +338,18 @@ class StanceSwingFilter:
         h = time - self.time
         if h <= 0.0:
             return
-        a, ad, p, pd, g = (float(v) for v in self.x)
-        big_a = _jacobian(a, ad, p) * h
-        f = np.eye(5) + big_a + 0.5 * big_a @ big_a
-        n = max(1, math.ceil(h / 0.008))
-        a, ad, p, pd = propagate(a, ad, p, pd, self.tau, h, n)
-        self.x = np.array([a, ad, p, pd, g])
-        q = self.params.rate_process_std**2 * h
-        cov = f @ self.cov @ f.T
-        cov[1, 1] += q
-        cov[3, 3] += q
-        self.cov = cov
+        self.x, self.cov = predict_kernel(
+            self.x, self.cov, self.tau, h, self.params.rate_process_std**2
+        )
         self.time = time
 
     def _update(self, z: WalkerState) -> float:
         """The measurement update; returns the log-likelihood of ``z`` under the prediction
         (Gaussian innovation, without the constant)."""
         assert self.x is not None
-        y = np.array([z.theta, z.theta_dot, z.phi, z.phi_dot]) - _H @ self.x
-        ph = self.cov @ _H.T
-        s = _H @ ph + self._r
-        k = np.linalg.solve(s, ph.T).T
-        self.x = self.x + k @ y
-        ikh = np.eye(5) - k @ _H
-        self.cov = ikh @ self.cov @ ikh.T + k @ self._r @ k.T  # Joseph form
-        return -0.5 * (float(y @ np.linalg.solve(s, y)) + math.log(np.linalg.det(s)))
+        zv = np.array([z.theta, z.theta_dot, z.phi, z.phi_dot])
+        self.x, self.cov, ll = update_kernel(self.x, self.cov, zv, self._r_diag)
+        return ll
 
     def _copy(self) -> StanceSwingFilter:
         other = StanceSwingFilter(self.params)
@@ -328,3 +440,15 @@ class StanceSwingFilter:
         self.x = np.array([a - p, ad_p, -p, (1.0 - cp) * ad_p, new_slope_rad])
         self._slope_prior = (new_slope_rad, slope_var)
         self.tau = 0.0  # the simulator holds no torque for the rest of the strike's tick
+
+
+def prepare() -> None:
+    """Load the compiled prediction and update now (from the cache, compiling if there is
+    none), so that the first noisy tick does not pay for it."""
+    f = StanceSwingFilter(FilterParams(1e-3))
+    f.start(0.0, WalkerState(0.1, -0.3, 0.2, -0.1), 0.0, 1e-4)
+    f.tick(0.01, WalkerState(0.1, -0.3, 0.2, -0.1))
+
+
+if __name__ == "__main__":  # python -m walker_ros.core.control.stance_filter: warm the cache
+    prepare()
