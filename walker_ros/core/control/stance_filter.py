@@ -188,14 +188,14 @@ def update_kernel(
     for i in range(4):
         for j in range(i + 1):
             acc = 0.5 * (s[i, j] + s[j, i])
-            for k in range(j):
-                acc -= low[i, k] * low[j, k]
+            for m in range(j):
+                acc -= low[i, m] * low[j, m]
             if i == j:
                 low[i, i] = math.sqrt(acc)
             else:
                 low[i, j] = acc / low[j, j]
     # gain: K^T = S^-1 (P H^T)^T, by the two triangular solves per column of P H^T
-    k = np.empty((5, 4))
+    gain = np.empty((5, 4))
     for r in range(5):
         w = np.empty(4)
         for i in range(4):
@@ -206,8 +206,8 @@ def update_kernel(
         for i in range(3, -1, -1):
             acc = w[i]
             for m in range(i + 1, 4):
-                acc -= low[m, i] * k[r, m]
-            k[r, i] = acc / low[i, i]
+                acc -= low[m, i] * gain[r, m]
+            gain[r, i] = acc / low[i, i]
     # log-likelihood: y^T S^-1 y = |L^-1 y|^2, ln det S = 2 sum ln L_ii
     w = np.empty(4)
     quad, logdet = 0.0, 0.0
@@ -222,19 +222,19 @@ def update_kernel(
     for r in range(5):
         acc = 0.0
         for i in range(4):
-            acc += k[r, i] * y[i]
+            acc += gain[r, i] * y[i]
         x_new[r] += acc
     ikh = np.eye(5)  # I - K H; the columns of K H: K's four, and K's first again for gamma
     for r in range(5):
         for c in range(4):
-            ikh[r, c] -= k[r, c]
-        ikh[r, 4] -= k[r, 0]
+            ikh[r, c] -= gain[r, c]
+        ikh[r, 4] -= gain[r, 0]
     cov_new = _sandwich(ikh, cov)
     for i in range(5):
         for j in range(5):
             acc = 0.0
             for m in range(4):
-                acc += k[i, m] * r_diag[m] * k[j, m]
+                acc += gain[i, m] * r_diag[m] * gain[j, m]
             cov_new[i, j] += acc
     return x_new, cov_new, -0.5 * (quad + logdet)
 
