@@ -151,7 +151,9 @@ def test_the_paper_walker_gives_the_numbers_main_gave(key):
     # (test/data/make_paper_reference.py). The robust walker's merge (22c137c) was checked
     # bit-identical against the commit before it (6e6ebe7); the SI joint states (#16) then changed
     # the swing controller's input in its last bit (noise-free runs moved by <= 5e-15), so the
-    # reference was taken again after that merge: any later change must leave these alone.
+    # reference was taken again after that merge; the compiled state filter (numba kernels of
+    # the same equations) moved the 1e-3 rad runs by <= 2.6e-13 (noise-free runs bit for bit the
+    # same, the same falls), and the file was taken again: any later change must leave these alone.
     name, lam, noise = key.split("|")
     scn = load_scenario(SCENARIOS / f"{name}.yaml").with_overrides(lambda_=float(lam.split("=")[1]))
     res = run_scenario(scn, LoopConfig(sensor_noise_std_rad=float(noise.split("=")[1]), seed=3))
