@@ -604,12 +604,12 @@ def paper_section(out: Path, scenarios: Path, quick: bool = False, say=print) ->
     from walker_ros.analysis.sweep import run_chunks
 
     out.mkdir(parents=True, exist_ok=True)
-    slopes = tuple(round(float(x), 6) for x in np.linspace(-0.03, 0.04, 8 if quick else 15))
+    slopes = tuple(round(float(x), 6) for x in np.linspace(-0.03, 0.04, 5 if quick else 15))
     steps = (1, 12) if quick else (1, 3, 12)
     chunks = survival_chunks(slopes, (0.5,), steps, theta_dot_mid_0=SURVIVAL_START)
     say(f"robustness: survival map, {len(chunks) * len(slopes)} runs")
     survival = [r for part in run_chunks(survival_chunk, chunks) for r in part]
-    n_steps, seeds = (300, 2) if quick else (10000, 4)
+    n_steps, seeds = (120, 2) if quick else (10000, 4)
     say(f"robustness: random terrain, {2 * seeds} terrains of {n_steps} steps, 3 walkers each")
     terrain = run_chunks(
         terrain_chunk,
