@@ -11,6 +11,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 
+from walker_ros.analysis.report import steps_to_converge_text
 from walker_ros.analysis.sim_output import write_run
 from walker_ros.core.gait.poincare import passive_gait
 from walker_ros.core.sim.closed_loop import run_scenario
@@ -59,7 +60,7 @@ def main() -> int:
         write_run(res, d)
         plot(res, d / "velocity.png")
         s = res.summary
-        conv = "never" if s["steps_to_converge"] is None else str(s["steps_to_converge"])
+        conv = steps_to_converge_text(s["steps_to_converge"])
         print(
             f"{path.stem:<30} {s['steps_walked']:>5} {s['fell']!s:>5} {conv:>9} "
             f"{s['cost_of_transport']:>8.5f}  {(d / 'velocity.png').relative_to(ROOT)}"

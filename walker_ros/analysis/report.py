@@ -72,6 +72,20 @@ def actuator_table(run: RunData) -> tuple[dict, list[dict]]:
     return units, rows
 
 
+def steps_to_converge_text(steps: int | float | None) -> str:
+    """A run's steps to converge as the tables print it (report.md, ``make demo``): the count,
+    or "never" for a run whose error did not stay within the tolerance (its ``convergence``
+    sentence says from when and within how many steps)."""
+    if steps is None or (isinstance(steps, float) and math.isnan(steps)):
+        return "never"
+    return str(steps)
+
+
+def _cell(text: str) -> str:
+    """Text for a markdown table cell: its pipes escaped (|error| would split the cell)."""
+    return text.replace("|", "\\|")
+
+
 def _fmt(v) -> str:
     if isinstance(v, float):
         return "n/a" if math.isnan(v) else f"{v:.6g}"
@@ -192,7 +206,8 @@ def write_report(run: RunData, out: Path, files: dict[str, Path], segments: list
     ]
     for label, key in keys:
         if key in s:
-            lines.append(f"| {label} | {_fmt(s[key])} |")
+            value = steps_to_converge_text(s[key]) if key == "steps_to_converge" else _fmt(s[key])
+            lines.append(f"| {_cell(label)} | {_cell(value)} |")
     late = [(r.step, r.late_ticks) for r in run.rows if r.late_ticks]
     if late:  # realtime: ticks whose torque answer was late (the plan's torque was applied)
         worst = max(late, key=lambda x: x[1])
