@@ -9,6 +9,7 @@ serializer, the bytes a recorded run holds."""
 from __future__ import annotations
 
 import math
+import subprocess
 import tempfile
 import time
 from pathlib import Path
@@ -27,6 +28,7 @@ def make_bag(path: Path, steps: int = 10_000, ticks_per_step: int = 115) -> int:
 
     from walker_ros.bag.metadata import qos_dict
     from walker_ros.bag.writer import BagWriter
+    from walker_ros.core.control.dclf import lyapunov
     from walker_ros.core.dynamics.state import WalkerState
     from walker_ros.core.gait.poincare import passive_gait
     from walker_ros.core.sim import fast_loop
@@ -86,7 +88,19 @@ def make_bag(path: Path, steps: int = 10_000, ticks_per_step: int = 115) -> int:
         if k == steps:
             break
         phi = run.phi_strike[k]
-        w.write("/walker/step_command", ns, serialize_message(StepCommand(step=k, phi_strike=phi)))
+        # a command as the DCLF node sends it: its lambda and eq. 13's V prediction
+        v_k = lyapunov(td, g.theta_dot_mid)
+        command = StepCommand(
+            step=k,
+            phi_strike=phi,
+            theta_dot_mid=td,
+            theta_dot_ref=g.theta_dot_mid,
+            dclf_lambda=0.5,
+            v_k=v_k,
+            v_next_predicted=0.5 * v_k,
+            slope_est=slope,
+        )
+        w.write("/walker/step_command", ns, serialize_message(command))
         for i in range(ticks_per_step):
             ns = int((k * ticks_per_step + i) * 5e6)
             s = i / ticks_per_step
@@ -147,10 +161,21 @@ def scan_rates(bag: Path, repeats: int = 3) -> tuple[float, float, float, int]:
     return n / rates[0], n / rates[1], n / rates[2], n
 
 
-def run(report) -> None:
-    from walker_ros.analysis.report import analyze
-    from walker_ros.analysis.run_data import load_run
+def _walker_analyze(bag: Path, out: Path, *extra: str) -> float:
+    """Wall seconds of ``walker_analyze BAG --out OUT`` as a user runs it: its own process
+    (interpreter start and imports included), the installed command."""
+    from ament_index_python.packages import get_package_prefix
 
+    exe = Path(get_package_prefix("walker_ros")) / "lib" / "walker_ros" / "walker_analyze"
+    t0 = time.perf_counter()
+    subprocess.run(
+        [str(exe), str(bag), "--out", str(out), "--quiet", *extra],
+        check=True, stdout=subprocess.DEVNULL,
+    )  # fmt: skip
+    return time.perf_counter() - t0
+
+
+def run(report) -> None:
     with tempfile.TemporaryDirectory() as d:
         t0 = time.perf_counter()
         ticks = make_bag(Path(d) / "bag")
@@ -164,22 +189,19 @@ def run(report) -> None:
             ours >= 0.8 * stream,
             f"{n:,} messages; mcap's reader with CRCs: {validating:,.0f}/s",
         )
-        t0 = time.perf_counter()
-        run = load_run(Path(d) / "bag")
-        analyze(run, Path(d) / "out", gif=False)
-        plain = time.perf_counter() - t0
-        assert len(run.rows) == 10_001
-        t0 = time.perf_counter()
-        run = load_run(Path(d) / "bag")
-        analyze(run, Path(d) / "out-gif", gif=True)
-        took = time.perf_counter() - t0
+        plain = _walker_analyze(Path(d) / "bag", Path(d) / "out", "--no-gif")
+        steps = sum(1 for _ in open(Path(d) / "out" / "steps.csv")) - 1
+        assert steps == 10_001, steps
+        took = _walker_analyze(Path(d) / "bag", Path(d) / "out-gif")
+        assert (Path(d) / "out-gif" / "walk.gif").stat().st_size > 0
     report(
         "analysis: 10,000-step bag, tables + plots (`walker_analyze --no-gif`)",
         f"{plain:.1f} s",
         "20 s (target)",
         plain / 20.0,
         plain < 20.0,
-        f"{ticks:,} joint states as sim_node writes them; bag written in {made:.0f} s",
+        f"{ticks:,} joint states as sim_node writes them, the command in its own process; "
+        f"bag written in {made:.0f} s",
     )
     report(
         "analysis: 10,000-step bag, tables + plots + GIF",
@@ -187,5 +209,5 @@ def run(report) -> None:
         "60 s (target)",
         took / 60.0,
         took < 60.0,
-        "the same bag, the walk's GIF rendered too",
+        "the same bag and command, the walk's GIF rendered too",
     )

@@ -194,3 +194,26 @@ def test_a_bag_from_before_the_field_takes_lambda_from_the_parameter_events(tmp_
     by_step = {r.step: r.dclf_lambda for r in run.rows if not math.isnan(r.dclf_lambda)}
     assert by_step == {0: 0.6, 1: 0.6, 2: 0.2}
     assert [r.phi_command for r in run.rows[:3]] == [-0.4] * 3  # the old layout read right
+
+
+def test_reading_a_bag_leaves_the_garbage_collector_as_it_found_it(tmp_path):
+    """The collector is paused while a bag is read; afterwards it is on again if it was on, off
+    if it was off, also when the bag is refused."""
+    import gc
+
+    from walker_ros.analysis.run_data import RunDataError, load_run
+    from walker_ros.bag.metadata import qos_dict
+    from walker_ros.bag.writer import BagWriter
+
+    w = BagWriter(tmp_path / "bag")
+    w.add_topic("/clock", "rosgraph_msgs/msg/Clock", [qos_dict("reliable", "volatile", 1)])
+    w.close()  # no mid-stance: refused
+    was = gc.isenabled()
+    try:
+        for enabled in (True, False):
+            (gc.enable if enabled else gc.disable)()
+            with pytest.raises(RunDataError, match="no /walker/mid_stance"):
+                load_run(tmp_path / "bag")
+            assert gc.isenabled() is enabled
+    finally:
+        (gc.enable if was else gc.disable)()

@@ -11,8 +11,10 @@ from __future__ import annotations
 
 import ast
 import csv
+import gc
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass, field, fields
 from pathlib import Path
 
@@ -102,7 +104,8 @@ def load_run(path: Path, progress: Callable[[str], None] | None = None) -> RunDa
     if path.is_dir() and (path / "steps.csv").exists():
         return _load_sim_dir(path)
     if path.suffix == ".mcap" or (path.is_dir() and any(path.glob("*.mcap"))):
-        return _load_bag(path, progress)
+        with _collector_paused():
+            return _load_bag(path, progress)
     raise RunDataError(
         f"{path}: not a bag (directory with an .mcap file) nor a walker_sim output "
         "(directory with steps.csv)"
@@ -192,6 +195,21 @@ WANTED = {
     "/parameter_events",
 }
 DCLF_NODE = "/walker/dclf_controller"
+
+
+@contextmanager
+def _collector_paused() -> Iterator[None]:
+    """Python's cyclic garbage collector off while a bag is read, on again afterwards (as it was):
+    the reader makes millions of small objects (records, bytes, decoded messages) that form no
+    cycle, yet every full collection walks all of them - about a third of the load of a
+    10,000-step bag."""
+    was = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if was:
+            gc.enable()
 
 
 def _load_bag(path: Path, progress: Callable[[str], None] | None) -> RunData:
