@@ -164,3 +164,32 @@ def test_no_noise_no_filter(monkeypatch):
     assert not res.fell
     with pytest.raises(ValueError):
         StanceSwingFilter(FilterParams(0.0))
+
+
+def test_the_compiled_update_is_the_textbook_kalman_update():
+    """``update_kernel`` (Cholesky gain, Joseph form) against the Kalman update written out here
+    with numpy's dense algebra (Simon 2006, eq. 5.19): K = P H^T (H P H^T + R)^-1,
+    x + K (z - H x), (I - K H) P (I - K H)^T + K R K^T, and the innovation's log-likelihood
+    -(y^T S^-1 y + ln det S) / 2, over random states, covariances and measurements."""
+    from walker_ros.core.control.stance_filter import update_kernel
+
+    h = np.array([[1.0, 0, 0, 0, 1], [0, 1, 0, 0, 0], [0, 0, 1, 0, 0], [0, 0, 0, 1, 0]])
+    rng = np.random.default_rng(11)
+    for _ in range(500):
+        a = rng.normal(size=(5, 5)) * 10 ** rng.uniform(-4, -1, size=5)
+        p = a @ a.T + 1e-10 * np.eye(5)
+        x = rng.normal(size=5) * 0.3
+        s_ang = 10 ** rng.uniform(-4, -2)
+        r = np.array([s_ang**2, (10 * s_ang) ** 2, s_ang**2, (10 * s_ang) ** 2])
+        z = h @ x + rng.normal(size=4) * np.sqrt(r) * 3
+        xk, pk, llk = update_kernel(x, p, z, r)
+        s = h @ p @ h.T + np.diag(r)
+        k = p @ h.T @ np.linalg.inv(s)
+        y = z - h @ x
+        ikh = np.eye(5) - k @ h
+        p_ref = ikh @ p @ ikh.T + k @ np.diag(r) @ k.T
+        ll_ref = -0.5 * (y @ np.linalg.solve(s, y) + np.log(np.linalg.det(s)))
+        scale = np.sqrt(np.outer(np.diag(p), np.diag(p)))
+        assert np.max(np.abs(xk - (x + k @ y))) < 1e-12
+        assert np.max(np.abs(pk - p_ref) / scale) < 1e-9
+        assert llk == pytest.approx(ll_ref, rel=1e-9, abs=1e-9)
