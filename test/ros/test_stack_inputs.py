@@ -68,7 +68,15 @@ def test_every_push_and_a_lambda_change_are_in_the_bag_and_the_analysis(tmp_path
         ros_graph.spin_until(lambda: max(seen) >= at + 4, 240, "rejecting the push")
         lam = _tool("param", "set", "/walker/dclf_controller", "lambda", "0.2")
         assert lam.returncode == 0, lam.stdout + lam.stderr
-        ros_graph.spin_until(lambda: max(seen) >= at + 12, 240, "walking at the new lambda")
+        # the new lambda is in force from the next command on; the tool's own start takes a
+        # few steps of this walk (one took six), so the steps to walk at it are counted from
+        # the step seen when it returned, not from the push
+        for _ in range(200):  # take the mid-stances that came while the tool ran
+            ros_graph.executor.spin_once(timeout_sec=0.0)
+        set_at = max(seen)
+        ros_graph.spin_until(
+            lambda: max(seen) >= max(at + 12, set_at + 6), 240, "walking at the new lambda"
+        )
         d = _tool("push", "--impulse", "0.004")  # on arrival, mid-step
         assert d.returncode == 0 and "applied" in d.stdout, d.stdout + d.stderr
         out, _ = proc.communicate(timeout=300)
