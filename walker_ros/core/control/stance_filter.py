@@ -67,14 +67,6 @@ PUSH_STD = 0.03  # prior std of an unseen hip impulse at mid-stance (M sqrt(g l)
 GATE_SIGMA = 3.0  # a mid-stance rate sample this far from the prediction: a push
 PUSH_LOG_BAYES = 3.0  # log Bayes factor above which the push hypothesis is taken (FilterParams)
 SLOPE_CHANGE_STD = 0.02  # rad: prior std of the slope change at a strike (FilterParams)
-_H = np.array(
-    [
-        [1.0, 0.0, 0.0, 0.0, 1.0],
-        [0.0, 1.0, 0.0, 0.0, 0.0],
-        [0.0, 0.0, 1.0, 0.0, 0.0],
-        [0.0, 0.0, 0.0, 1.0, 0.0],
-    ]
-)
 
 
 @njit(cache=True, nogil=True)
@@ -164,7 +156,7 @@ def update_kernel(
     x: np.ndarray, cov: np.ndarray, z: np.ndarray, r_diag: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray, float]:
     """The EKF measurement update with z = (theta, theta', phi, phi') = H x + noise, H the
-    module's ``_H`` (theta = alpha + gamma) and the noise variances ``r_diag``: the gain
+    module docstring's H (theta = alpha + gamma) and the noise variances ``r_diag``: the gain
     K = P H^T S^-1 (S = H P H^T + R, solved by Cholesky), the covariance in Joseph form
     (I - K H) P (I - K H)^T + K R K^T; returns (x, P, the log-likelihood of z under the
     prediction without its constant, -(y^T S^-1 y + ln det S) / 2)."""
@@ -264,8 +256,7 @@ class StanceSwingFilter:
         self.params = params
         s = params.angle_noise_std
         r = RATE_NOISE_FACTOR * s
-        self._r_diag = np.array([s * s, r * r, s * s, r * r])
-        self._r = np.diag(self._r_diag)
+        self._r_diag = np.array([s * s, r * r, s * s, r * r])  # R, the measurement noise
         self.x: np.ndarray | None = None  # (alpha, theta', phi, phi', gamma)
         self.cov = np.zeros((5, 5))
         self.time = 0.0
@@ -310,7 +301,7 @@ class StanceSwingFilter:
         """Initialise from one measurement (its noise as the covariance) and a slope prior."""
         self.x = np.array([z.theta - slope_rad, z.theta_dot, z.phi, z.phi_dot, slope_rad])
         cov = np.zeros((5, 5))
-        cov[:4, :4] = self._r
+        cov[:4, :4] = np.diag(self._r_diag)
         cov[0, 0] += slope_variance  # alpha = theta - gamma
         cov[0, 4] = cov[4, 0] = -slope_variance
         cov[4, 4] = slope_variance
@@ -396,7 +387,7 @@ class StanceSwingFilter:
         inflate[1, 3] = inflate[3, 1] = push_var * c * c * w
         inflate[3, 3] = push_var * c * c * w * w
         self._pushed = None
-        if innovation * innovation > gate * gate * (self.cov[1, 1] + self._r[1, 1]):
+        if innovation * innovation > gate * gate * (self.cov[1, 1] + self._r_diag[1]):
             self.cov = self.cov + inflate
             self._update(z)
             return float(self.x[1])
