@@ -28,7 +28,11 @@ class GaitSupervisorNode(WalkerNode):
     """Gait supervisor node (see the module docstring)."""
 
     #: the kernel, and the continued long-gait branch the exact reference looks up
-    COMPILED = ("walker_ros.core.dynamics.kernel", "walker_ros.core.gait.poincare")
+    COMPILED = (
+        "walker_ros.core.dynamics.kernel",
+        "walker_ros.core.gait.poincare",
+        "walker_ros.core.gait.nominal_gait",
+    )
 
     PARAMS = node_params.GAIT_SUPERVISOR
 
