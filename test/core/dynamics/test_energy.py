@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from walker_ros.core.dynamics.energy import hip_work_parts
+from walker_ros.core.dynamics.energy import hip_work_parts, hip_work_parts_of_trace
 from walker_ros.core.dynamics.terrain import SlopeProfile
 from walker_ros.core.gait.initial_state import mid_stance_swing_state
 from walker_ros.core.sim.closed_loop import run_scenario
@@ -102,3 +102,19 @@ def test_cost_of_transport_uses_positive_work_and_reports_the_absolute_beside_it
     assert s["cot_abs"] == pytest.approx((push + 0.01 * (pos - neg)) / d)
     assert s["cot_abs"] > s["cot_positive"]
     assert s["push_off_work_positive"] == s["push_off_work_abs"] == pytest.approx(push)
+
+
+@pytest.mark.parametrize("samples", [0, 1, 4, 6, 7, 8, 9, 16, 17, 100, 127, 128, 129, 1000])
+def test_the_compiled_split_of_a_trace_is_numpys_bit_for_bit(samples):
+    """The simulator's per-tick split (compiled; numpy's summation order kept up to 128 numbers,
+    numpy itself beyond) against ``hip_work_parts`` over random traces of every length class:
+    sequential sums below 8, eight partial sums up to 128, recursive halves beyond."""
+    rng = np.random.default_rng(samples)
+    for _ in range(300):
+        trace = rng.standard_normal((samples, 5)) * 10.0 ** float(rng.integers(-6, 1))
+        if rng.random() < 0.2:  # phi standing still over some sub-steps: zero work
+            trace[::2, 3] = trace[0, 3] if samples else 0.0
+        tau, phi0, phi_end = (float(v) for v in rng.standard_normal(3))
+        want = hip_work_parts(tau, phi0, np.append(trace[:, 3], phi_end))
+        assert hip_work_parts_of_trace(tau, phi0, trace, phi_end) == want
+    assert hip_work_parts_of_trace(0.0, 0.1, np.zeros((3, 5)), 0.2) == (0.0, 0.0)

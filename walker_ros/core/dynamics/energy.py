@@ -18,6 +18,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from walker_ros.core.dynamics.jit import njit
+
 
 def push_off_work(push_off: float) -> float:
     return 0.5 * push_off * push_off
@@ -38,6 +40,66 @@ def hip_work_parts(tau: float, phi_start: float, phis: np.ndarray | None) -> tup
         return 0.0, 0.0
     w = -tau * np.diff(np.concatenate(([phi_start], phis)))
     return float(w[w > 0.0].sum()), float(w[w < 0.0].sum())
+
+
+#: longest sample run summed compiled: numpy sums up to 128 numbers in one block of eight partial
+#: sums, and splits longer runs recursively (which numba's cache cannot hold); those go to numpy
+_SHORT = 128
+
+
+@njit(cache=True, nogil=True)
+def _block_sum(a: np.ndarray, n: int) -> float:
+    """numpy's sum of a[:n] for n <= 128, in numpy's order (sequential below 8 numbers, else eight
+    partial sums), so that the compiled split gives ``hip_work_parts``' numbers bit for bit."""
+    if n < 8:
+        res = 0.0
+        for i in range(n):
+            res += a[i]
+        return res
+    r = a[:8].copy()
+    i = 8
+    while i < n - (n % 8):
+        for j in range(8):
+            r[j] += a[i + j]
+        i += 8
+    res = ((r[0] + r[1]) + (r[2] + r[3])) + ((r[4] + r[5]) + (r[6] + r[7]))
+    while i < n:
+        res += a[i]
+        i += 1
+    return res
+
+
+@njit(cache=True, nogil=True)
+def _split_short(tau: float, phi_start: float, trace: np.ndarray, phi_end: float):
+    n = trace.shape[0] + 1
+    pos = np.empty(n)
+    neg = np.empty(n)
+    n_pos = n_neg = 0
+    prev = phi_start
+    for i in range(n):
+        phi = trace[i, 3] if i < n - 1 else phi_end
+        w = -tau * (phi - prev)
+        prev = phi
+        if w > 0.0:
+            pos[n_pos] = w
+            n_pos += 1
+        elif w < 0.0:
+            neg[n_neg] = w
+            n_neg += 1
+    return _block_sum(pos, n_pos), _block_sum(neg, n_neg)
+
+
+def hip_work_parts_of_trace(
+    tau: float, phi_start: float, trace: np.ndarray, phi_end: float
+) -> tuple[float, float]:
+    """``hip_work_parts`` of the samples ``trace[:, 3]`` (an integrator trace) then ``phi_end``,
+    compiled for the simulator's every tick (up to 127 sub-steps a tick): the same numbers bit
+    for bit."""
+    if tau == 0.0:
+        return 0.0, 0.0
+    if trace.shape[0] + 1 > _SHORT:
+        return hip_work_parts(tau, phi_start, np.append(trace[:, 3], phi_end))
+    return _split_short(tau, phi_start, trace, phi_end)
 
 
 def cost_of_transport(

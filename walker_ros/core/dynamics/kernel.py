@@ -135,6 +135,9 @@ def prepare() -> None:
                 0.1, -0.3, 0.2, -0.1, 0.01, 0.009, 0.0, codes, (1,) * len(codes), 0.004, record
             )
     swing_accelerations(0.0, -0.3, 0.1, 0.009, 0.0)
+    from walker_ros.core.dynamics.energy import hip_work_parts_of_trace  # the sim's every tick
+
+    hip_work_parts_of_trace(1.0, 0.0, np.zeros((2, 5)), 0.1)
 
 
 if __name__ == "__main__":  # python -m walker_ros.core.dynamics.kernel: warm the compile cache

@@ -16,7 +16,7 @@ from enum import Enum
 import numpy as np
 
 from walker_ros.core.dynamics import guards
-from walker_ros.core.dynamics.energy import hip_work_parts
+from walker_ros.core.dynamics.energy import hip_work_parts_of_trace
 from walker_ros.core.dynamics.guards import Event, admissibility_margin, watch
 from walker_ros.core.dynamics.impact import heel_strike, hip_impulse
 from walker_ros.core.dynamics.integrator import DEFAULT_MAX_SUBSTEP, integrate
@@ -27,6 +27,8 @@ from walker_ros.core.dynamics.kinematics import (
 )
 from walker_ros.core.dynamics.state import WalkerState
 from walker_ros.core.dynamics.terrain import SlopeProfile
+
+_NO_TRACE = np.empty((0, 5))  # an integration that recorded no sub-step
 
 
 class Phase(Enum):
@@ -243,8 +245,9 @@ class WalkerSimulator:
                 else:
                     self._approach_traces.append(trace)
             if tau != 0.0:  # hip power -tau phi' over each sub-step (energy.py)
-                phis = np.append(trace[:, 3] if trace is not None else [], res.state.phi)
-                w_pos, w_neg = hip_work_parts(tau, self.state.phi, phis)
+                w_pos, w_neg = hip_work_parts_of_trace(
+                    tau, self.state.phi, trace if trace is not None else _NO_TRACE, res.state.phi
+                )
                 self.hip_work_positive_step += w_pos
                 self.hip_work_negative_step += w_neg
                 self.hip_work_step += w_pos - w_neg
