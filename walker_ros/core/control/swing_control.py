@@ -54,6 +54,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import lru_cache
 from typing import Protocol
 
 from walker_ros.core.control.swing_constraint import (
@@ -186,6 +187,21 @@ def feedforward_torque(
     ) / 6.0
 
 
+@lru_cache(maxsize=4096)
+def _horizon_sums(horizon: float, dt: float) -> tuple[int, float, float, float]:
+    """(n, S0, S1, S2) of ``horizon_correction``: they depend on the horizon and the tick only
+    (the full horizon on all but a step's last ticks), so each pair is summed once."""
+    n = max(1, math.ceil(horizon / dt - 1e-9))
+    s0 = s1 = s2 = 0.0
+    for j in range(n):
+        h = dt if j < n - 1 else horizon - (n - 1) * dt
+        c = horizon - j * dt - 0.5 * h
+        s0 += h
+        s1 += h * c
+        s2 += h * c * c
+    return n, s0, s1, s2
+
+
 def horizon_correction(miss_phi: float, miss_phi_dot: float, horizon: float, dt: float) -> float:
     """First held correction u_0 of the least-energy program that cancels a predicted miss.
 
@@ -200,14 +216,7 @@ def horizon_correction(miss_phi: float, miss_phi_dot: float, horizon: float, dt:
         [S1 S2] [b] = [miss_phi    ],   S_i = sum_j h_j c_j^i.
     With one tick left only phi is matched: u_0 = miss_phi / (h_0 c_0).
     """
-    n = max(1, math.ceil(horizon / dt - 1e-9))
-    s0 = s1 = s2 = 0.0
-    for j in range(n):
-        h = dt if j < n - 1 else horizon - (n - 1) * dt
-        c = horizon - j * dt - 0.5 * h
-        s0 += h
-        s1 += h * c
-        s2 += h * c * c
+    n, s0, s1, s2 = _horizon_sums(horizon, dt)
     h0 = dt if n > 1 else horizon
     c0 = horizon - 0.5 * h0
     if n == 1:

@@ -341,9 +341,10 @@ class WalkerSimulator:
         clearance, dip = self._clearance(self.time)
         traces = self._approach_traces + [tr for _, tr in self._swing_traces]
         vertex = self.vertex_rad
+        rows = np.concatenate(traces) if traces else _NO_TRACE  # one array: min is exact
         least = (
-            min(float(np.min(foot_height_over_ground(tr[:, 1], tr[:, 3], vertex))) for tr in traces)
-            if traces
+            float(np.min(foot_height_over_ground(rows[:, 1], rows[:, 3], vertex)))
+            if len(rows)
             else math.nan
         )
         event = FootStrikeEvent(
