@@ -182,3 +182,20 @@ def test_time_to_strike_is_the_stance_time_of_the_plan():
     assert swing_control.time_to_strike(theta, thd, phi, slope) == pytest.approx(
         total - gone, rel=1e-10
     )
+
+
+@pytest.mark.skipif(not AVAILABLE, reason="numba not installed: the same functions run interpreted")
+def test_the_compiled_stance_prediction_is_the_interpreted_one_bit_for_bit():
+    """``_stance_rk4`` and ``_stance_ahead`` (six calls a tick) compiled against their own Python
+    bodies, over random stance states, steps and slopes."""
+    rk4, ahead = swing_control._stance_rk4, swing_control._stance_ahead
+    rng = np.random.default_rng(7)
+    for _ in range(20000):
+        th, thd = rng.uniform(-0.6, 0.6), rng.uniform(-1.5, 0.2)
+        h, slope = rng.uniform(1e-5, 0.6), rng.uniform(-0.1, 0.1)
+        assert rk4(th, thd, h, slope) == rk4.py_func(th, thd, h, slope)
+        n = max(1, math.ceil(h / 0.05))
+        want = (th, thd)
+        for _ in range(n):
+            want = rk4.py_func(*want, h / n, slope)
+        assert ahead(th, thd, h, slope) == want

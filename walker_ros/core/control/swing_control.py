@@ -140,8 +140,11 @@ def make_plan(
     return plan_to_strike(step, phi_0, phi_dot_0, phi_strike, theta_dot_mid, slope_rad)
 
 
+@njit(cache=True, nogil=True)
 def _stance_rk4(theta: float, theta_dot: float, h: float, slope_rad: float) -> tuple[float, float]:
-    """One RK4 step of the stance pendulum theta'' = sin(theta - slope) (eq. 4, first line)."""
+    """One RK4 step of the stance pendulum theta'' = sin(theta - slope) (eq. 4, first line);
+    compiled, as ``_stance_ahead``: six a tick (the same numbers as interpreted, bit for bit,
+    test_swing_control.py)."""
     a1 = math.sin(theta - slope_rad)
     v2 = theta_dot + 0.5 * h * a1
     a2 = math.sin(theta + 0.5 * h * theta_dot - slope_rad)
@@ -155,6 +158,7 @@ def _stance_rk4(theta: float, theta_dot: float, h: float, slope_rad: float) -> t
     )
 
 
+@njit(cache=True, nogil=True)
 def _stance_ahead(
     theta: float, theta_dot: float, h: float, slope_rad: float
 ) -> tuple[float, float]:
@@ -462,6 +466,7 @@ def prepare() -> None:
     first control tick does not pay for it."""
     if AVAILABLE:
         aim_strike(-0.05, -0.35, -0.1, -0.5, 0.0157, 0.009, 0.0, -0.11, 500.0, 0.004)
+        _stance_ahead(0.1, -0.3, 0.2, 0.009)
 
 
 if __name__ == "__main__":  # python -m walker_ros.core.control.swing_control: warm the cache
