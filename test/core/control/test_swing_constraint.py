@@ -11,7 +11,9 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from walker_ros.core.control.swing_constraint import (
+    ClearancePlan,
     plan_approach,
+    plan_approach_at_corner,
     plan_to_strike,
     start_swing_state,
 )
@@ -119,3 +121,42 @@ def test_a_push_at_mid_stance_up_to_half_the_pass_rate_keeps_the_foot_up():
     for push, up in ((0.09, True), (0.11, False)):
         rate = phid - 2 * (td - push)
         assert (rate <= 0.0) == up
+
+
+def test_an_approach_fitted_over_a_short_span_is_continued_by_its_tangent_not_overflowing():
+    """A step that began almost at mid-stance (a slow walker at 1e-3 rad noise: theta 0.0011 at
+    the first tick after the strike) gives an approach whose exp(cubic) is fitted over 0.0011 rad;
+    the controller looks one horizon ahead, past mid-stance, where it overflowed. On the fit the
+    shape is unchanged; past mid-stance it is the pass line m = c theta, above the start the
+    tangent there."""
+    plan = plan_approach_at_corner(
+        350, 0.0011105481995424106, -0.07028840465487785, 0.03699479049671464,
+        -0.005470540846166199, -0.005527896720530193, 0.0003036401957565906, 0.2,
+    )  # fmt: skip
+    assert isinstance(plan, ClearancePlan)
+    fit = plan.fit_end
+    assert fit == pytest.approx(0.0011105481995424)
+    c = plan.m(0.0)[1]
+    assert c == pytest.approx(0.2 / -plan.theta_dot_mid)
+    m_a, dm_a, _ = plan._shape(fit)
+    for theta in np.linspace(-0.5, 0.5, 2001):
+        theta = float(theta)
+        got = plan.m(theta)
+        assert all(math.isfinite(v) for v in got)
+        if 0.0 <= theta <= fit:
+            assert got == plan._shape(theta)
+        elif theta < 0.0:
+            assert got == pytest.approx((c * theta, c, 0.0), abs=1e-15)
+        else:
+            assert got == pytest.approx((m_a + dm_a * (theta - fit), dm_a, 0.0))
+
+
+def test_an_ordinary_approach_and_its_tangent_past_mid_stance_agree_to_third_order():
+    """The continuation past mid-stance changes nothing an ordinary step sees: m''(0) = 0, so
+    the fitted shape and the pass line differ by O(theta^3) over the horizon looked ahead."""
+    for *_, plan, _ in _random_plans(200, 11):
+        if plan is None:
+            continue
+        c = plan.m(0.0)[1]
+        near, far = (abs(plan._shape(t)[0] - c * t) for t in (-1e-4, -1e-3))
+        assert 700.0 < far / near < 1300.0  # ten times farther, a thousand times the gap

@@ -79,7 +79,10 @@ state after the strike: integrated back (tau = 0) to the strike, phi - 2 theta =
 phi', so the foot leaves the constraint and the dip can exceed the straight pass's: planning
 the pass at ``VALLEY_PLAN_SLOPE`` leaves that tracking error room inside the allowance of a pass
 at ``VALLEY_PASS_SLOPE`` (a plan at the allowance's own slope has none: the tracking error alone
-took a valley of random terrain seed 0 past it, ``test_sweep``).
+took a valley of random terrain seed 0 past it, ``test_sweep``). The band itself is short
+(2 delta / c of stance angle, one or two control ticks), so an error left by a push just before
+it is removed by the band's end, not over the usual correction horizon
+(``swing_control.smooth_torque``, ``band_end``).
 
 **Torque.** Along the constraint phi_des' = (2 + m') theta' and
 phi_des'' = m'' theta'^2 + (2 + m') theta'' with theta'' = sin(theta - gamma) (chain rule; eq. 4,
@@ -123,6 +126,10 @@ class _PhaseConstraint:
     def m(self, theta: float) -> tuple[float, float, float]:
         raise NotImplementedError
 
+    def band_end(self) -> float | None:
+        """The stance angle at which a valley's band ends (``PassPlan``); None: no band."""
+        return None
+
     def phi_des(self, theta: float) -> float:
         return 2.0 * theta + self.m(theta)[0]
 
@@ -153,12 +160,29 @@ class ClearancePlan(_PhaseConstraint):
     offset: float = 0.0  # b = m(0)
     origin: float = 0.0  # the shape is in xi = theta - origin (a valley's pass: ``PassPlan``)
     base: float = 0.0  # ... plus this constant
+    fit_end: float = math.nan  # xi where the fit ends, other than 0 (nan: the root a)
 
     def m(self, theta: float) -> tuple[float, float, float]:
-        """(m, m', m'') at ``theta``."""
+        """(m, m', m'') at ``theta``. The shape is fitted between xi = theta - origin = 0 and
+        ``fit_end`` (an approach: the state it was planned from; to the strike: a); beyond
+        either end it is continued by its tangent there. Past mid-stance that is the pass line
+        m = c theta (the approach has m(0) = 0, m'(0) = c, m''(0) = 0, so the two agree to third
+        order), past the strike phi = phi_k- held; the controller looks there one correction
+        horizon ahead. The exponential of a cubic continued instead grows without bound, and
+        for a shape fitted over a short span (a step that began almost at mid-stance, a slow
+        walker at 1e-3 rad of sensor noise) it overflowed."""
+        xi = theta - self.origin
+        end = self.root if math.isnan(self.fit_end) else self.fit_end
+        lo, hi = min(0.0, end), max(0.0, end)
+        if xi < lo or xi > hi:
+            edge = lo if xi < lo else hi
+            m_e, dm_e, _ = self._shape(edge)
+            return m_e + dm_e * (xi - edge), dm_e, 0.0
+        return self._shape(xi)
+
+    def _shape(self, theta: float) -> tuple[float, float, float]:
         r0, r1, r2, r3 = self.r
         a, sg = self.root, self.sigma
-        theta = theta - self.origin
         r = r0 + theta * (r1 + theta * (r2 + theta * r3))
         dr = r1 + theta * (2.0 * r2 + 3.0 * theta * r3)
         ddr = 2.0 * r2 + 6.0 * theta * r3
@@ -223,8 +247,9 @@ def _approach_shape(
     r3 = (big_b * theta - 2.0 * big_a) / theta**3
     r2 = (3.0 * big_a - big_b * theta) / theta**2
     return ClearancePlan(
-        step, math.nan, math.inf, td_mid, slope_rad, -1.0, a, (r0, r1, r2, r3), 0.0, origin, base
-    )
+        step, math.nan, math.inf, td_mid, slope_rad, -1.0, a, (r0, r1, r2, r3), 0.0, origin, base,
+        fit_end=theta,
+    )  # fmt: skip
 
 
 def plan_to_strike(
@@ -279,6 +304,10 @@ class PassPlan(_PhaseConstraint):
     c: float
     upper: ClearancePlan
     lower: ClearancePlan | None = None
+
+    def band_end(self) -> float:
+        """theta_p - delta / c: below it the foot is over the ground ahead again."""
+        return self.theta_pass - self.delta / self.c
 
     def m(self, theta: float) -> tuple[float, float, float]:
         w = self.delta / self.c
