@@ -66,11 +66,12 @@ def main(argv: list[str] | None = None) -> int:
         (out / "paper.md").write_text(md)
         results = write_results(out / RESULTS_FILE, ctx.rows, ctx.sections, quick, skipped)
         if args.docs:
-            for dst, src in registry.DOCS.items():
+            made = {d: s for d, s in registry.DOCS.items() if (out / s).is_file()}
+            for dst, src in made.items():  # (a skipped figure's docs copy stays as it was)
                 shutil.copyfile(out / src, ROOT / "docs" / dst)
             (ROOT / "docs" / "results").mkdir(exist_ok=True)
             shutil.copyfile(results, ROOT / "docs" / "results" / RESULTS_FILE)
-            ctx.say(f"copied {len(registry.DOCS)} figures and {RESULTS_FILE} into docs/ "
+            ctx.say(f"copied {len(made)} figures and {RESULTS_FILE} into docs/ "
                     "(run `make docs` to regenerate the pages)")  # fmt: skip
     except OSError as exc:
         return write_error(PROG, str(out), exc)

@@ -360,7 +360,7 @@ def plot_survival(rows: list[tuple], path: Path, lambda_: float, max_change: flo
             ax.set_xlim(ext[0], ext[1])
             ax.set_ylim(ext[2], ext[3])
             ax.set_title(
-                f"{LABELS[w]}\nchange at step {s}: {falls} falls after it ({falls_in} in band)",
+                f"{LABELS[w]}\nchange at step {s}: {falls} failures after it ({falls_in} in band)",
                 fontsize=8.5,
             )
             if i == len(WALKERS) - 1:
@@ -371,7 +371,7 @@ def plot_survival(rows: list[tuple], path: Path, lambda_: float, max_change: flo
     fig.legend(
         handles=[
             Patch(color="#2166ac", label="walks on"),
-            Patch(color="#d6604d", label="falls after the change"),
+            Patch(color="#d6604d", label="falls or trips after the change"),
             Patch(color="#bababa", label="cannot walk the first slope"),
             Patch(facecolor="#ffffff", edgecolor="0.6", label=r"no change ($\gamma_1 = \gamma_2$)"),
             plt.Line2D(
@@ -417,13 +417,17 @@ def plot_terrain(rows: list[tuple], path: Path):
         cap = max(r[col["steps"]] for r in sub)
         for w in WALKERS:
             walked = np.sort([r[col[f"{w}_steps_walked"]] for r in sub])
-            fell = [r[col[f"{w}_fell"]] for r in sub]
+            fell = [r[col[f"{w}_fell"]] for r in sub]  # failed: a fall or a trip (``walked``)
+            trips = sum(1 for r in sub if r[col[f"{w}_fall_reason"]] == "trip")
             # S(n) = fraction that walked at least n steps; it drops just after each fall
             n = np.unique(np.concatenate([[0.5], walked, walked + 1, [cap]]))
             n = n[(n >= 0.5) & (n <= cap)]  # a walker still up at the cap stays up
             alive = [np.mean(walked >= k) for k in n]
             mean = float(np.mean(walked))
-            label = f"{LABELS[w]}: mean {mean:,.0f}, {sum(fell)}/{len(sub)} fell"
+            label = (
+                f"{LABELS[w]}: mean {mean:,.0f}, {sum(fell)}/{len(sub)} failed "
+                f"({trips} tripped, {sum(fell) - trips} fell)"
+            )
             ax.step(n, alive, where="post", color=COLORS[w], lw=1.8, label=label)
         ax.set_xscale("log")
         ax.set_xlim(0.5, cap * 1.05)
@@ -494,7 +498,8 @@ def survival_summary(rows: list[tuple], max_change: float = 0.03) -> list[tuple]
 
 
 def terrain_summary(rows: list[tuple]) -> list[tuple]:
-    """(noise, walker, seeds, falls, mean steps walked, median, min) per noise level and walker."""
+    """(noise, walker, seeds, failures (falls or trips), trips among them, mean steps walked to
+    the failure, median, min) per noise level and walker."""
     col = {c: i for i, c in enumerate(TERRAIN_COLUMNS)}
     out = []
     for noise in sorted({r[col["noise_std_rad"]] for r in rows}):
@@ -503,6 +508,7 @@ def terrain_summary(rows: list[tuple]) -> list[tuple]:
             walked = [r[col[f"{w}_steps_walked"]] for r in sub]
             out.append(
                 (noise, w, len(sub), sum(1 for r in sub if r[col[f"{w}_fell"]]),
+                 sum(1 for r in sub if r[col[f"{w}_fall_reason"]] == "trip"),
                  float(np.mean(walked)), float(np.median(walked)), int(min(walked)))
             )  # fmt: skip
     return out
@@ -525,13 +531,14 @@ def report_lines(survival: list[tuple] | None, terrain: list[tuple] | None, pape
     lines: list[str] = []
     if survival:
         lines += [
-            "Single slope changes (survival map): changes tried with |change| <= 0.03, falls at "
-            "or after the change among them and among the larger changes, runs that fell before "
+            "Single slope changes (survival map): changes tried with |change| <= 0.03, failures "
+            "(a fall or a trip) at or after the change among them and among the larger changes, "
+            "runs that failed before "
             "the change (the walker cannot walk the first slope), the largest push-off applied "
             "(push_off_max = 0.6). " + _start_text(survival),
             "",
-            "| walker | lambda | change at step | changes in band | falls in band | "
-            "falls outside | fell before | max push-off |",
+            "| walker | lambda | change at step | changes in band | failures in band | "
+            "failures outside | failed before | max push-off |",
             "| --- | --- | --- | --- | --- | --- | --- | --- |",
         ]
         for w, lam, s, n_in, f_in, f_out, f_pre, pmax in survival_summary(survival):
@@ -545,14 +552,16 @@ def report_lines(survival: list[tuple] | None, terrain: list[tuple] | None, pape
         lines += [
             f"Random terrain ({steps} steps each, slopes in [-0.03, 0.04] changing every 1-6 "
             "steps, pushes and pulls in [-0.02, 0.06] at 20 % of the mid-stances): steps walked "
-            f"(capped at {steps}).",
+            f"to the first failure, a fall or a trip (capped at {steps}).",
             "",
-            "| sensor noise (rad) | walker | terrains | falls | mean steps | median | least |",
-            "| --- | --- | --- | --- | --- | --- | --- |",
+            "| sensor noise (rad) | walker | terrains | failed | of them tripped | mean steps "
+            "| median | least |",
+            "| --- | --- | --- | --- | --- | --- | --- | --- |",
         ]
-        for noise, w, n, falls, mean, med, least in terrain_summary(terrain):
+        for noise, w, n, failed, tripped, mean, med, least in terrain_summary(terrain):
             lines.append(
-                f"| {noise:g} | {w} | {n} | {falls} | {mean:,.1f} | {med:,.0f} | {least} |"
+                f"| {noise:g} | {w} | {n} | {failed} | {tripped} | {mean:,.1f} | {med:,.0f} "
+                f"| {least} |"
             )
         col = {c: i for i, c in enumerate(TERRAIN_COLUMNS)}
         clean = [r for r in terrain if r[col["noise_std_rad"]] == 0]

@@ -52,6 +52,9 @@ DOCS = {
     "paper_fig12_changing_slope.png": "fig12_changing_slope.png",
     "paper_beyond_basin_slope_impulse.png": "beyond_basin_slope_impulse.png",
     "paper_beyond_floquet_multipliers.png": "beyond_floquet_multipliers.png",
+    "robust_survival.png": "robustness/survival_lambda_0.5.png",
+    "robust_terrain.png": "robustness/terrain.png",
+    "robust_energy.png": "robustness/energy.png",
 }
 
 
