@@ -12,6 +12,8 @@ import math
 from dataclasses import dataclass
 from functools import lru_cache
 
+from scipy.optimize import brentq
+
 from walker_ros.core.gait.step_map import push_off_for, time_mid_to_strike, time_strike_to_mid
 
 HUMAN_SPEED_M_S = 1.30
@@ -53,14 +55,6 @@ def nominal_gait(slope_rad: float, speed_m_s: float = HUMAN_SPEED_M_S) -> Nomina
     lo, hi = -1.5, -1e-3
     while math.isnan(period_error(hi)) and hi > lo:
         hi *= 2.0
-    from scipy.optimize import brentq  # imported here: most importers never solve (prepare)
-
     theta_dot = brentq(period_error, lo, hi, xtol=1e-15, rtol=1e-14)
     push = push_off_for(theta_dot, phi, theta_dot, slope_rad)
     return NominalGait(slope_rad, v, sl, period, phi, theta_dot, push)
-
-
-def prepare() -> None:
-    """Import the root finder now rather than at a node's first look-up (``WalkerNode.COMPILED``;
-    scipy.optimize is half of a node's import time, so it is imported only where it is used)."""
-    import scipy.optimize  # noqa: F401

@@ -40,7 +40,6 @@ class DclfControllerNode(WalkerNode):
     """DCLF controller node (see the module docstring)."""
 
     PARAMS = node_params.DCLF_CONTROLLER
-    COMPILED = ("walker_ros.core.control.dclf",)  # the solver's imports, at start
 
     def __init__(self, cli_args: list[str] | None = None) -> None:
         super().__init__("dclf_controller", cli_args=cli_args)

@@ -28,11 +28,7 @@ class GaitSupervisorNode(WalkerNode):
     """Gait supervisor node (see the module docstring)."""
 
     #: the kernel, and the continued long-gait branch the exact reference looks up
-    COMPILED = (
-        "walker_ros.core.dynamics.kernel",
-        "walker_ros.core.gait.poincare",
-        "walker_ros.core.gait.nominal_gait",
-    )
+    COMPILED = ("walker_ros.core.dynamics.kernel", "walker_ros.core.gait.poincare")
 
     PARAMS = node_params.GAIT_SUPERVISOR
 
