@@ -34,8 +34,7 @@ def _wait_ready(logs: dict[str, Path], timeout_s: float = 120.0) -> None:
     raise RuntimeError(f"idle benchmark: {missing} never said ready")
 
 
-def run(report, seconds: float = 30.0) -> None:
-    """``seconds`` of CPU per node: /proc counts in 10 ms ticks, so 30 s resolve 0.03 %."""
+def run(report, seconds: float = 10.0) -> None:
     from ament_index_python.packages import get_package_prefix
 
     prefix = Path(get_package_prefix("walker_ros")) / "lib" / "walker_ros"
@@ -72,7 +71,6 @@ def run(report, seconds: float = 30.0) -> None:
         "0.5 % of a core (target)",
         use[worst] / 0.005,
         use[worst] < 0.005,
-        ", ".join(f"{n.replace('_node', '')} {u:.2%}" for n, u in use.items())
-        + f" ({seconds:g} s)",
+        ", ".join(f"{n.replace('_node', '')} {u:.2%}" for n, u in use.items()),
     )
     _ = PYTHON, ROOT

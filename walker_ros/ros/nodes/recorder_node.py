@@ -108,20 +108,14 @@ class RecorderNode(WalkerNode):
         self.progress_sent_ns = -1
         self.ready_reported = False
         self.clocks_since_progress = 0
+        self.wall_timer(0.5, self.publish_progress)
         for topic, (type_name, profile) in qos.WALKER_TOPICS.items():
             if (self.wanted and topic not in self.wanted) or topic in self.excluded:
                 continue
             self.start_recording(topic, type_name, [self._offered(profile)], profile)
         self.discover()
-        # One housekeeping timer, not one per chore: each wake-up of an idle node costs about
-        # as much as the chore itself (make bench, idle line). It runs at the shortest of the
-        # periods and does each chore when it is due.
-        self.chores = [
-            [self.PROGRESS_PERIOD_S, self.publish_progress, time.monotonic()],
-            [p["discovery_period_s"], self.discover, time.monotonic()],
-            [p["flush_period_s"], self.flush_if_due, time.monotonic()],
-        ]
-        self.wall_timer(min(c[0] for c in self.chores), self.housekeeping)
+        self.wall_timer(p["discovery_period_s"], self.discover)
+        self.wall_timer(p["flush_period_s"], self.flush_if_due)
         self.get_logger().info(f"recording to {self.bag.dir}")
 
     def attach_scenario(self, name_or_path: str) -> None:
@@ -138,20 +132,6 @@ class RecorderNode(WalkerNode):
             self.bag.add_attachment, "scenario.yaml", "application/yaml", data, time.time_ns()
         ):
             self.scenario_attached = True
-
-    #: how often the recorded sim time is reported when it changed (see ``publish_progress``)
-    PROGRESS_PERIOD_S = 0.5
-
-    def housekeeping(self) -> None:
-        """Each chore of ``self.chores`` whose period has passed since it last ran (a timer
-        tick a little early still counts: periods are met to within 1 % of the shortest)."""
-        now = time.monotonic()
-        slack = 0.01 * min(c[0] for c in self.chores)
-        for chore in self.chores:
-            period, fn, last = chore
-            if now - last >= period - slack:
-                chore[2] = now
-                fn()
 
     # -- topics -------------------------------------------------------------------------------
     def discover(self) -> None:

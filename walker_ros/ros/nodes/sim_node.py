@@ -180,7 +180,7 @@ class SimNode(WalkerNode):
                 fast=(cdr.CLOCK.unpack, lambda v: self.recorded(v[0] * 1_000_000_000 + v[1])),
                 owner=p["recorder_node"].rstrip("/").rsplit("/", 1)[-1],
             )
-        self.start_timer = self.wall_timer(self.START_POLL_S[0], self.try_start)
+        self.start_timer = self.wall_timer(0.1, self.try_start)
         self.watchdog = None  # lockstep: the protocol's timeouts, checked once the run started
 
     def ready_details(self) -> str:
@@ -204,20 +204,7 @@ class SimNode(WalkerNode):
             names.append(self.p["recorder_node"])
         return names
 
-    #: how often the graph is looked at while waiting: (first, then), switching after
-    #: START_FAST_S. A stack comes up in a few seconds and is seen at once; a sim left waiting
-    #: (nodes started by hand, one missing) looks twice a second, which costs a fifth of the idle
-    #: CPU a look every 0.1 s does (make bench, idle line).
-    START_POLL_S = (0.1, 0.5)
-    START_FAST_S = 5.0
-
     def try_start(self) -> None:
-        if (
-            self.start_timer.timer_period_ns < int(self.START_POLL_S[1] * 1e9)
-            and time.monotonic() - self.start_since > self.START_FAST_S
-        ):
-            self.destroy_timer(self.start_timer)
-            self.start_timer = self.wall_timer(self.START_POLL_S[1], self.try_start)
         # the controllers' outputs (each node creates its publishers after its start-up work, e.g.
         # the supervisor continuing the passive-gait branch it looks up)
         # (in a passive run too: the bag must hold every waited-for node's output for every step)
