@@ -17,13 +17,35 @@ def _regimes(mode, estimates, td=-0.37):
 
 
 def test_noise_at_the_flat_threshold_does_not_flip_the_robust_gait():
-    # flat ground seen through a noisy estimate around the threshold (0.0005)
-    noisy = [0.0, 0.0004, 0.0006, 0.0009, 0.0003, 0.00055, 0.0008]
+    # ground at the flat threshold (0.0005) seen through a noisy estimate (its spread at 1e-3 rad
+    # sensor noise: about 1.2e-4 rad); the band is 0.0001 .. 0.0009
+    noisy = [0.0, 0.0004, 0.0006, 0.00085, 0.0003, 0.00015, 0.00055, 0.0008]
     assert set(_regimes("robust", noisy)) == {"push_off"}
     # ... leaving the band is a regime change, even though the estimate moved less than the
     # slope-change threshold (0.002) from the slope the reference was made for
     assert _regimes("robust", [0.0, 0.0008, 0.0016]) == ["push_off", "push_off", "step_length"]
     assert _regimes("robust", [0.0016, 0.0008, -0.0002]) == ["step_length"] * 2 + ["push_off"]
+
+
+@pytest.mark.parametrize("downhill", [0.0016, 0.005, 0.02, 0.05])
+@pytest.mark.parametrize("level", [0.0, 5e-17, -5e-17, 3e-20])
+def test_level_ground_after_downhill_is_the_push_off_regime_whatever_the_rounding(downhill, level):
+    # an estimate of exactly level ground carries rounding of either sign; the band around the
+    # flat threshold must not reach it, or the step-length law (whose passive reference on
+    # level ground is a standstill) is kept after downhill -> flat
+    assert (
+        _regimes("robust", [downhill, downhill, level, level])
+        == ["step_length"] * 2 + ["push_off"] * 2
+    )
+
+
+def test_a_hysteresis_band_reaching_level_ground_is_refused_with_its_bounds():
+    p = SupervisorParams()
+    assert p.regime_hysteresis_rad < p.flat_slope_threshold_rad
+    with pytest.raises(ValueError, match=r"regime_hysteresis_rad: 0\.0005 must be below"):
+        SupervisorParams(regime_hysteresis_rad=0.0005, flat_slope_threshold_rad=0.0005)
+    # the paper's modes do not use the band
+    SupervisorParams(reference_mode="eq21", regime_hysteresis_rad=0.0005)
 
 
 def test_the_paper_supervisor_keeps_its_rules():

@@ -43,6 +43,27 @@ def test_every_single_slope_change_is_walked_by_the_default_walker(lam, at):
     assert len(PAIRS) == 36
 
 
+@pytest.mark.parametrize("before", [0.005, 0.01, 0.02, 0.03])
+@pytest.mark.parametrize("impulse", [-0.05, -0.03, 0.03, 0.05])
+def test_downhill_onto_exactly_level_ground_takes_the_push_off_gait_and_rejects_a_push(
+    before, impulse
+):
+    # Level ground is estimated as 0 up to rounding of either sign (1e-17). The regime must not
+    # follow that sign: the step-length law kept on level ground aims at the passive gait there,
+    # a standstill, and a pull then ends the walk (config/scenarios/robust_profile.yaml did).
+    at = 7
+    data = {
+        "steps": at + 14,
+        "lambda": 0.5,
+        "slope_profile": [{"from_step": 0, "slope": before}, {"from_step": at, "slope": 0.0}],
+        "disturbances": [{"step": at + 3, "impulse": impulse}],
+    }
+    res = run_scenario(parse_scenario(data))
+    assert not res.fell, res.fall_reason
+    assert res.rows[-1].step == at + 14
+    assert {r.regime for r in res.rows[at + 1 :]} == {"push_off"}
+
+
 # Drops the issue lists as falls of the paper's walker. Since the smooth swing torque (#14) that
 # walker gets through 0.02 -> 0.015 (the issue's list was measured with the ringing torque); it
 # still falls on the others, so 0.02 -> 0.01 (also in the issue's list) stands in for it here.

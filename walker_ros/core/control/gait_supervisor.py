@@ -67,14 +67,27 @@ class SupervisorParams:
     )
     flat_slope_threshold_rad: float = declared_as(DclfParams, "flat_slope_threshold_rad")
     regime_hysteresis_rad: float = declared(
-        0.0005,
-        "robust: keep the current regime while the estimate is this close to the flat threshold",
+        0.0004,
+        "robust: keep the current regime while the estimate is this close to the flat threshold "
+        "(below flat_slope_threshold_rad, so that level ground is outside the band)",
         unit="rad",
         range=(0.0, 0.3),
     )
 
     def __post_init__(self) -> None:
         check_fields(self)
+        if self.reference_mode == "robust" and not (
+            self.regime_hysteresis_rad < self.flat_slope_threshold_rad
+        ):
+            # A band reaching slope 0 puts level ground on its edge, where the regime follows
+            # the sign of the estimate's rounding (1e-17): downhill -> flat then kept the
+            # step-length law, whose passive reference on level ground is a standstill.
+            raise ValueError(
+                f"regime_hysteresis_rad: {self.regime_hysteresis_rad} must be below "
+                f"flat_slope_threshold_rad ({self.flat_slope_threshold_rad}), so that level "
+                "ground (slope 0) lies outside the hysteresis band; lower it or raise the "
+                "threshold"
+            )
 
 
 @dataclass(frozen=True)
