@@ -135,3 +135,40 @@ def test_the_walker_passes_a_valley_no_deeper_than_the_straight_pass(before, aft
             assert -r.min_foot_height >= least_valley_dip(r.vertex_rad)
         if r.step >= 5:  # the slope estimate right again
             assert r.phi_strike == pytest.approx(r.phi_command, abs=1e-9)
+
+
+def _valley_with_push(base: float, delta: float, push: float):
+    prof = [{"from_step": 0, "slope": base}, {"from_step": 5, "slope": round(base - delta, 6)}]
+    dist = [{"step": 5, "impulse": push}]
+    return run_scenario(parse_scenario({"steps": 9, "slope_profile": prof, "disturbances": dist}))
+
+
+@pytest.mark.parametrize("delta", [0.012, 0.02, 0.03, 0.04])
+@pytest.mark.parametrize("base", [0.0, 0.015, 0.03])
+def test_a_push_at_mid_stance_just_before_a_valley_pass_is_corrected_before_the_band_ends(
+    base, delta
+):
+    """A forward push at the mid-stance of the valley step changes theta' and not phi', just
+    before the foot crosses the corner (at c = 3 the band starts delta / 6 past mid-stance).
+    With the full correction horizon the error was still there in the band: at these corners 17
+    of these 36 runs tripped (by up to 2.7e-5 l past the allowance). The horizon now ends with
+    the band (``swing_control.smooth_torque``), and none trips."""
+    for push in (0.02, 0.04, 0.06):
+        res = _valley_with_push(base, delta, push)
+        assert not res.fell
+        for r in res.rows:
+            assert not r.trip, (push, r.step, -r.min_foot_height - r.allowed_dip)
+
+
+@pytest.mark.parametrize("base", [0.0, 0.015, 0.03])
+def test_shallow_valleys_whose_band_is_shorter_than_a_tick_dip_past_the_allowance_by_microns(base):
+    """What is left (docs/reliability.md): at a corner of 0.003-0.006 rad the band lasts less
+    than one control tick, so a push at mid-stance is crossed with the torque held from before
+    it. The dip then passes the allowance (which is tiny there: it scales with delta^2) by a few
+    1e-6 l; this bounds it, so that a change that makes it worse is seen."""
+    for delta in (0.003, 0.006):
+        for push in (0.02, 0.04, 0.06):
+            res = _valley_with_push(base, delta, push)
+            assert not res.fell
+            for r in res.rows[:-1]:  # (the last mid-stance ends the run: no strike after it)
+                assert -r.min_foot_height - r.allowed_dip < 5e-6, (delta, push, r.step)

@@ -79,7 +79,10 @@ state after the strike: integrated back (tau = 0) to the strike, phi - 2 theta =
 phi', so the foot leaves the constraint and the dip can exceed the straight pass's: planning
 the pass at ``VALLEY_PLAN_SLOPE`` leaves that tracking error room inside the allowance of a pass
 at ``VALLEY_PASS_SLOPE`` (a plan at the allowance's own slope has none: the tracking error alone
-took a valley of random terrain seed 0 past it, ``test_sweep``).
+took a valley of random terrain seed 0 past it, ``test_sweep``). The band itself is short
+(2 delta / c of stance angle, one or two control ticks), so an error left by a push just before
+it is removed by the band's end, not over the usual correction horizon
+(``swing_control.smooth_torque``, ``band_end``).
 
 **Torque.** Along the constraint phi_des' = (2 + m') theta' and
 phi_des'' = m'' theta'^2 + (2 + m') theta'' with theta'' = sin(theta - gamma) (chain rule; eq. 4,
@@ -122,6 +125,10 @@ class _PhaseConstraint:
 
     def m(self, theta: float) -> tuple[float, float, float]:
         raise NotImplementedError
+
+    def band_end(self) -> float | None:
+        """The stance angle at which a valley's band ends (``PassPlan``); None: no band."""
+        return None
 
     def phi_des(self, theta: float) -> float:
         return 2.0 * theta + self.m(theta)[0]
@@ -297,6 +304,10 @@ class PassPlan(_PhaseConstraint):
     c: float
     upper: ClearancePlan
     lower: ClearancePlan | None = None
+
+    def band_end(self) -> float:
+        """theta_p - delta / c: below it the foot is over the ground ahead again."""
+        return self.theta_pass - self.delta / self.c
 
     def m(self, theta: float) -> tuple[float, float, float]:
         w = self.delta / self.c

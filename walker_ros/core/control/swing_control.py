@@ -30,7 +30,11 @@ which a held torque cannot follow exactly. The torque of the tick [t_n, t_n + dt
    plan's state L ahead (a receding horizon). Being a minimum-energy transfer (its continuous
    limit is the cubic re-plan with gains 6 / L^2 and 4 / L: damping 0.82, no tick-to-tick
    alternation), the correction is spread over ``correction_horizon`` (~13 ticks at 200 Hz) and
-   changes little from one tick to the next;
+   changes little from one tick to the next. Before and in a valley's band (``PassPlan``: the
+   stance angles over which the foot passes the corner, one or two ticks long) the horizon is
+   the time left to the band's end, at least ``BAND_MIN_TICKS`` ticks: a push at mid-stance
+   changes theta' and not phi', and an error spread over 13 ticks would still be there when the
+   foot crosses the corner (the trips of random terrain with pushes were such steps);
 3. **strike aim** (``aim_strike``): once the strike is due within two ticks, one torque held up to
    it is found with the model (secant iterations on the exact-discretised eq. 4, the simulator's
    own integrator, compiled) so that the strike happens at the commanded angle phi_k- to 1e-12.
@@ -78,6 +82,8 @@ from walker_ros.core.gait.step_map import stance_time
 
 #: Default correction horizon in dimensionless time (0.2 sqrt(l/g): 64 ms for l = 1 m).
 DEFAULT_CORRECTION_HORIZON = 0.2
+#: Shortest horizon before a valley's band ends, in control ticks (``smooth_torque``)
+BAND_MIN_TICKS = 2.0
 
 
 @dataclass(frozen=True)
@@ -122,6 +128,7 @@ class SwingReference(Protocol):
     def reference(
         self, t: float, theta: float, theta_dot: float
     ) -> tuple[float, float, float]: ...  # phi_des, phi_des', phi_des'' at t after mid-stance
+    def band_end(self) -> float | None: ...  # a valley's band ends at this theta (or no band)
 
 
 def make_plan(
@@ -253,6 +260,9 @@ def smooth_torque(
     phi_des, phi_dot_des, _ = plan.reference(t, th, thd)
     e, e_dot = ph - phi_des, phd - phi_dot_des
     horizon = p.correction_horizon
+    band_end = plan.band_end()
+    if band_end is not None and th > band_end and thd < 0.0:  # a valley's band ahead or here
+        horizon = min(horizon, max((th - band_end) / -thd, BAND_MIN_TICKS * dt))
     left = plan.duration - t
     if left < 2.0 * horizon:  # near the planned strike: when does the stance really get there?
         left_measured = time_to_strike(th, thd, plan.phi_strike, slope)

@@ -26,6 +26,10 @@ class SwingPlan:
     theta_dot_mid: float
     slope_rad: float  # slope the plan was made for (the estimate)
 
+    def band_end(self) -> None:
+        """The cubic plans no valley pass (``SwingReference``)."""
+        return None
+
     def reference(
         self, t: float, theta: float = 0.0, theta_dot: float = 0.0
     ) -> tuple[float, float, float]:
