@@ -67,6 +67,9 @@ def test_make_paper_writes_every_figure_and_the_comparison(tmp_path):
     # the robustness section (quick: a coarse map and short terrains): the default walker never
     # falls after a change in the band, the paper's does
     assert "## Robust walking on ground not yet measured" in md
+    said = res.stdout + res.stderr  # the long runs show their progress
+    assert "robustness: survival map, 30 of 30 chunks done" in said
+    assert "robustness: random terrain, 4 of 4 chunks done" in said
     rows = [line.split("|") for line in md.splitlines() if line.startswith("| robust | 0.5 |")]
     assert len(rows) == 2 and all(r[5].strip() == "0" for r in rows)
     eq21 = [line.split("|") for line in md.splitlines() if line.startswith("| eq21 | 0.5 |")]
