@@ -98,3 +98,19 @@ def test_sweep_local_and_on_a_loopback_dask_cluster_agree(tmp_path):
             assert (tmp_path / "local" / f"{fig}.{ext}").stat().st_size > 10000, fig
     md = (tmp_path / "local" / "sweep.md").read_text()
     assert "| robust | 0.5 | 12 | 24 | 0 |" in md
+
+
+def test_chunk_progress_is_said_at_every_nth_chunk_and_at_the_end():
+    from walker_ros.analysis.sweep import chunk_progress
+
+    said: list[str] = []
+    report = chunk_progress(said.append, "survival map, {done} of {total} chunks done", every=13)
+    for done in range(1, 136):
+        report(done, 135)
+    assert len(said) == 11  # 13, 26, ..., 130 and 135
+    assert said[0] == "survival map, 13 of 135 chunks done"
+    assert said[-1] == "survival map, 135 of 135 chunks done"
+    every: list[str] = []
+    for done in range(1, 5):
+        chunk_progress(every.append, "  terrain {done}/{total}")(done, 4)
+    assert every == [f"  terrain {k}/4" for k in range(1, 5)]

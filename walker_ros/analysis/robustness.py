@@ -602,17 +602,6 @@ def report_lines(survival: list[tuple] | None, terrain: list[tuple] | None, pape
     return lines
 
 
-def _progress(say, what: str):
-    """A ``run_chunks`` progress callback that says ``what``'s chunks done, at every tenth of
-    them (every chunk when there are ten or fewer) and at the end."""
-
-    def report(done: int, total: int) -> None:
-        if done == total or done % max(1, total // 10) == 0:
-            say(f"robustness: {what}, {done} of {total} chunks done")
-
-    return report
-
-
 def paper_section(out: Path, scenarios: Path, quick: bool = False, say=print) -> list[str]:
     """``make paper``'s robustness section: the survival map (lambda 0.5, change at steps 1, 3
     and 12 from the start ``SURVIVAL_START``, slopes on a 0.005 grid), random terrain (4
@@ -621,7 +610,11 @@ def paper_section(out: Path, scenarios: Path, quick: bool = False, say=print) ->
     ``quick``: a coarse, short version (the test of ``make paper``)."""
     import csv
 
-    from walker_ros.analysis.sweep import run_chunks
+    from walker_ros.analysis.sweep import chunk_progress, run_chunks
+
+    def progress(what: str, total: int):  # at every tenth of the chunks and at the end
+        text = f"robustness: {what}, {{done}} of {{total}} chunks done"
+        return chunk_progress(say, text, every=max(1, total // 10))
 
     out.mkdir(parents=True, exist_ok=True)
     slopes = tuple(round(float(x), 6) for x in np.linspace(-0.03, 0.04, 5 if quick else 15))
@@ -630,15 +623,18 @@ def paper_section(out: Path, scenarios: Path, quick: bool = False, say=print) ->
     say(f"robustness: survival map, {len(chunks) * len(slopes)} runs")
     survival = [
         r
-        for part in run_chunks(survival_chunk, chunks, progress=_progress(say, "survival map"))
+        for part in run_chunks(
+            survival_chunk, chunks, progress=progress("survival map", len(chunks))
+        )
         for r in part
     ]
     n_steps, seeds = (120, 2) if quick else (10000, 4)
     say(f"robustness: random terrain, {2 * seeds} terrains of {n_steps} steps, 3 walkers each")
+    terrain_chunks = [
+        TerrainChunk(s, n_steps, noise) for noise in (0.0, 1e-4) for s in range(seeds)
+    ]
     terrain = run_chunks(
-        terrain_chunk,
-        [TerrainChunk(s, n_steps, noise) for noise in (0.0, 1e-4) for s in range(seeds)],
-        progress=_progress(say, "random terrain"),
+        terrain_chunk, terrain_chunks, progress=progress("random terrain", len(terrain_chunks))
     )
     paper = paper_cost_of_transport(sorted(scenarios.glob("paper_*.yaml")))
     for name, header, rows in (

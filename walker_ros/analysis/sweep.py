@@ -85,6 +85,17 @@ def basin_chunk(c: BasinChunk) -> list[tuple[float, float, bool, bool]]:
     return out
 
 
+def chunk_progress(say: Callable[[str], None], text: str, every: int = 1):
+    """A ``run_chunks`` progress callback: says ``text`` (formatted with ``done`` and ``total``)
+    after every ``every``-th chunk and after the last."""
+
+    def report(done: int, total: int) -> None:
+        if done % every == 0 or done == total:
+            say(text.format(done=done, total=total))
+
+    return report
+
+
 def run_chunks(
     fn: Callable,
     chunks: Sequence,

@@ -30,6 +30,7 @@ from walker_ros.analysis.sweep import (
     ConvergeChunk,
     basin_chunk,
     basin_interval,
+    chunk_progress,
     converge_chunk,
     grid,
     run_chunks,
@@ -56,7 +57,11 @@ def converge_table(args, say) -> list[tuple]:
     chunks = [ConvergeChunk(args.slope, (lam,), impulses, args.steps, args.tol) for lam in lambdas]
     say(f"steps to converge: {len(lambdas)} x {len(impulses)} walkers in {len(chunks)} chunks")
     parts = run_chunks(
-        converge_chunk, chunks, args.workers, args.scheduler, lambda d, n: say(f"  chunk {d}/{n}")
+        converge_chunk,
+        chunks,
+        args.workers,
+        args.scheduler,
+        chunk_progress(say, "  chunk {done}/{total}"),
     )
     return [row for part in parts for row in part]
 
@@ -70,7 +75,11 @@ def basin_table(args, say) -> list[tuple]:
     ]
     say(f"basin: {len(slopes)} slopes x {len(impulses)} impulses in {len(chunks)} chunks")
     parts = run_chunks(
-        basin_chunk, chunks, args.workers, args.scheduler, lambda d, n: say(f"  chunk {d}/{n}")
+        basin_chunk,
+        chunks,
+        args.workers,
+        args.scheduler,
+        chunk_progress(say, "  chunk {done}/{total}"),
     )
     return [row for part in parts for row in part]
 
@@ -90,7 +99,7 @@ def survival_table(args, say) -> list[tuple]:
         chunks,
         args.workers,
         args.scheduler,
-        lambda d, n: say(f"  chunk {d}/{n}") if d % 20 == 0 or d == n else None,
+        chunk_progress(say, "  chunk {done}/{total}", every=20),
     )
     return [row for part in parts for row in part]
 
@@ -107,7 +116,7 @@ def terrain_table(args, say) -> list[tuple]:
         chunks,
         args.workers,
         args.scheduler,
-        lambda d, n: say(f"  terrain {d}/{n}"),
+        chunk_progress(say, "  terrain {done}/{total}"),
     )
 
 
@@ -123,7 +132,7 @@ def noise_table(args, say) -> list[tuple]:
         chunks,
         args.workers,
         args.scheduler,
-        lambda d, n: say(f"  noise run {d}/{n}"),
+        chunk_progress(say, "  noise run {done}/{total}"),
     )
 
 

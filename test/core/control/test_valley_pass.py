@@ -162,10 +162,10 @@ def test_a_push_at_mid_stance_just_before_a_valley_pass_is_corrected_before_the_
 
 @pytest.mark.parametrize("base", [0.0, 0.015, 0.03])
 def test_shallow_valleys_whose_band_is_shorter_than_a_tick_dip_past_the_allowance_by_microns(base):
-    """What is left (docs/reliability.md): at a corner of 0.003-0.006 rad the band lasts less
-    than one control tick, so a push at mid-stance is crossed with the torque held from before
-    it. The dip then passes the allowance (which is tiny there: it scales with delta^2) by a few
-    1e-6 l; this bounds it, so that a change that makes it worse is seen."""
+    """What is left (docs/concepts.md, "Valleys"): at a corner of 0.003-0.006 rad the band lasts
+    less than one control tick, so a push at mid-stance is crossed with the torque held from
+    before it. The dip then passes the allowance (which is tiny there: it scales with delta^2)
+    by a few 1e-6 l; this bounds it, so that a change that makes it worse is seen."""
     for delta in (0.003, 0.006):
         for push in (0.02, 0.04, 0.06):
             res = _valley_with_push(base, delta, push)
