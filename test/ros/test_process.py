@@ -38,7 +38,7 @@ class Hang(WalkerNode):
     def tick(self):
         if "{where}" == "callback":
             stuck_in_c()
-        if "{where}" in ("teardown_after_run_end", "finalisation"):
+        if "{where}" == "teardown_after_run_end":
             self.exit_code = 0  # the node's own end (as the run's end makes it), no signal
 
     def destroy_node(self):
@@ -51,13 +51,7 @@ class Hang(WalkerNode):
             stuck_in_c()
 
 
-class StuckWhenDestroyed:  # a module's object whose destruction hangs (interpreter finalisation)
-    def __del__(self):
-        if "{where}" == "finalisation":
-            stuck_in_c()
 
-
-held_to_the_end = StuckWhenDestroyed()
 sys.exit(run_node(Hang, "hang_test_node"))
 """
 
@@ -126,25 +120,6 @@ def test_a_node_that_ended_by_itself_and_hangs_in_teardown_ends_with_its_status_
     assert "did not end after its run's end (its work was done" in out, out
     assert "destroy_node" in out  # where it hung is printed
     assert took < 15, took
-
-
-def test_a_node_whose_work_is_done_ends_with_its_status_though_finalisation_would_hang(tmp_path):
-    """Finalisation stops the daemon threads (the stop watch among them) and a node whose work
-    is done ignores SIGTERM, so a hang there was never ended (still running after SIGTERM, until
-    a SIGKILL: status 137). The node's process now ends before finalisation."""
-    script = tmp_path / "hang_finalisation.py"
-    script.write_text(NODE.replace("{where}", "finalisation"))
-    proc = subprocess.Popen(
-        [PYTHON, str(script)], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, cwd=ROOT
-    )
-    try:
-        out, _ = proc.communicate(timeout=30)
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-            proc.wait()
-    assert proc.returncode == exit_codes.OK, out
-    assert "did not end" not in out, out  # not by the watch: it ended by itself
 
 
 def test_a_node_that_is_not_stuck_ends_at_once_and_quietly(tmp_path):

@@ -58,13 +58,7 @@ def main(argv: list[str] | None = None) -> int:
         names.remove("sim")
         names.insert(0, "sim")
     classes = [(component(n), f"{n}_node" if n != "recorder" else "recorder_node") for n in names]
-    return run_nodes(
-        classes,
-        "walker_container",
-        [args[0], *ros_args],
-        cli_args=ros_args or None,
-        end_process=argv is None,
-    )
+    return run_nodes(classes, "walker_container", [args[0], *ros_args], cli_args=ros_args or None)
 
 
 if __name__ == "__main__":

@@ -36,7 +36,6 @@ def run_nodes(
     prog: str,
     argv: list[str] | None = None,
     cli_args: list[str] | None = None,
-    end_process: bool | None = None,
 ) -> int:
     """Start ROS, build every component (``(node class, its program name)``), add them all to one
     executor and spin until every node has set ``exit_code`` or a signal arrives.
@@ -47,11 +46,6 @@ def run_nodes(
     nothing already sent is lost. Then each node's ``on_shutdown`` runs, those that drain last.
     The status: the first node's (the simulator's, in a container that holds it) unless another
     node failed (not 0 and not DATA_LOST), whose status it then is.
-
-    ``end_process`` (None: when ``argv`` is None, i.e. the node is its process's program): once
-    the nodes have run and ROS is shut down, the process ends here with that status
-    (``_end_process``) instead of returning into the interpreter's finalisation, where nothing
-    could end a hang.
     """
     args = sys.argv if argv is None else argv
     if "-h" in args[1:] or "--help" in args[1:]:
@@ -122,36 +116,7 @@ def run_nodes(
     if rclpy.ok():
         rclpy.shutdown()
     stop.ended()
-    if nodes and (argv is None if end_process is None else end_process):
-        _end_process(code)
     return code
-
-
-def _end_process(code: int) -> None:
-    """End a node's process now, with ``code``, its output flushed.
-
-    Past this point a node has nothing left to do (bag closed, everything sent, ROS shut down),
-    but the interpreter's finalisation would still destroy every module's objects. A hang there
-    cannot be ended from inside: finalisation stops the daemon threads first, the watch of
-    ``_StopSignals`` among them, and SIGINT/SIGTERM are ignored once the work is done. Measured:
-    a node whose work was done and that hung while a module's object was destroyed was still
-    running minutes later, and a launcher could only SIGKILL it (status 137, a failed run; the
-    stop hangs of the slope estimator and the gait supervisor in the CI runs at 572a497 and
-    0b0781d had that signature). ``os._exit`` skips finalisation; Python's and C's buffered
-    output are flushed first."""
-    import ctypes
-    import os
-
-    for stream in (sys.stdout, sys.stderr):
-        try:
-            stream.flush()
-        except (OSError, ValueError):
-            pass  # a closed or broken stream: nothing more can be said there
-    try:
-        ctypes.CDLL(None).fflush(None)  # C stdio (the middleware's and rcutils' output)
-    except (OSError, AttributeError):
-        pass
-    os._exit(code)
 
 
 def _shut_down(nodes: list[tuple[WalkerNode, str]]) -> list[int]:
