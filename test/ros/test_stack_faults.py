@@ -845,7 +845,14 @@ def test_a_flood_of_disturbances_is_applied_or_rejected_counted_and_logged_throt
     bag = tmp_path / "bag"
     overlay = make_overlay(tmp_path, scn, bag)
     rec = launch("recorder", node_cmd("recorder", overlay))
-    sim = launch("sim", node_cmd("sim", overlay, "wait_for_nodes:=['recorder', 'flood_done']"))
+    # The flood is sent while the sim waits for flood_done, and how long it takes depends on the
+    # machine's load (63 s in one CI run): the start timeout is not what is tested here.
+    sim = launch(
+        "sim",
+        node_cmd(
+            "sim", overlay, "wait_for_nodes:=['recorder', 'flood_done']", "start_timeout_s:=3600.0"
+        ),
+    )
     node = ros_graph.node
     diags: list = []
     node.create_subscription(DiagnosticArray, "/diagnostics", diags.append, qos.DIAGNOSTICS)
