@@ -6,6 +6,7 @@ two CPU-bound processes."""
 
 from __future__ import annotations
 
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -36,49 +37,79 @@ def _ticks_s(r: dict) -> float:
     return int(r["ticks"]) / float(r["wall"])
 
 
-def lockstep(report, steps: int = 40) -> None:
+def lockstep(report, steps: int = 40, rounds: int = 3) -> None:
     """40 steps (~10,000 ticks, a few seconds each run): long enough that the first second after
-    the graph connects (the recorder fetching every node's parameters) does not dominate."""
-    base = pingpong("bare")
-    tuned = pingpong("tuned")
+    the graph connects (the recorder fetching every node's parameters) does not dominate.
+
+    This machine's speed drifts by tens of per cent from one minute to the next (the composed
+    ratio read 0.47 and 0.55 an hour apart, the owner checks' price 0.87 and 1.15), so each
+    configuration and its baseline run ``rounds`` times, interleaved (one of each per round),
+    and every ratio is the median of the rounds' ratios, each taken within its round; the
+    spread is in the notes."""
     scn = scenario(WALK.format(steps=steps))
+    runs: dict[str, list[float]] = {k: [] for k in ("bare", "tuned", "shipped", "composed", "off")}
+    rtf: list[float] = []
     with tempfile.TemporaryDirectory() as d:
-        shipped = run_stack(scn, Path(d) / "bag")
-        composed = run_stack(scn, Path(d) / "bag_composed", composed=True)
-        off = run_stack(scn, Path(d) / "bag_off", env_extra={"WALKER_ROS_OWNER_CHECKS": "off"})
+        for i in range(rounds):
+            runs["bare"].append(pingpong("bare"))
+            runs["tuned"].append(pingpong("tuned"))
+            shipped = run_stack(scn, Path(d) / f"bag{i}")
+            runs["shipped"].append(_ticks_s(shipped))
+            rtf.append(float(shipped["rtf"]))
+            runs["composed"].append(
+                _ticks_s(run_stack(scn, Path(d) / f"bag_composed{i}", composed=True))
+            )
+            runs["off"].append(
+                _ticks_s(
+                    run_stack(
+                        scn, Path(d) / f"bag_off{i}", env_extra={"WALKER_ROS_OWNER_CHECKS": "off"}
+                    )
+                )
+            )
         per_msg = run_stack(
             scn, Path(d) / "bag_msg", env_extra={"WALKER_ROS_OWNER_CHECKS": "message"}
         )
         prof = run_stack(scn, Path(d) / "bag_prof", env_extra={"WALKER_ROS_PROFILE": "1"})
         profile_rows = tick_profile(Path(prof["logs"]), int(prof["ticks"]), float(prof["wall"]))
-    s, c = _ticks_s(shipped), _ticks_s(composed)
+
+    def ratio(num: str, den: str) -> tuple[float, str]:
+        rs = sorted(a / b for a, b in zip(runs[num], runs[den]))
+        return statistics.median(rs), f"median of {rounds} rounds, {rs[0]:.3f} .. {rs[-1]:.3f}"
+
+    def med(k: str) -> float:
+        return statistics.median(runs[k])
+
+    r_base, spread_base = ratio("shipped", "bare")
+    r_comp, spread_comp = ratio("composed", "tuned")
+    r_off, spread_off = ratio("shipped", "off")
     report(
         "ROS lockstep: control ticks/s of the stack",
-        f"{s:,.0f}",
-        f"{base:,.0f} (bare rclpy ping-pong, 2 processes)",
-        s / base,
-        s / base >= 0.7,
-        f"separate processes, graph owner checks, EventsExecutor; real-time factor "
-        f"{float(shipped['rtf']):.2f} at 200 Hz, l = 1 m, g = 9.81",
+        f"{med('shipped'):,.0f}",
+        f"{med('bare'):,.0f} (bare rclpy ping-pong, 2 processes)",
+        r_base,
+        r_base >= 0.7,
+        f"{spread_base}; separate processes, graph owner checks, EventsExecutor; real-time "
+        f"factor {statistics.median(rtf):.2f} at 200 Hz, l = 1 m, "
+        f"g = 9.81",
     )
     report(
         "ROS lockstep, composed (walker_stack --composed)",
-        f"{c:,.0f}",
-        f"{tuned:,.0f} (ping-pong tuned like the nodes: EventsExecutor, raw CDR)",
-        c / tuned,
-        c / tuned >= 0.5,
-        f"the loop's 5 nodes in one process, the recorder in its own; separate: "
-        f"{s / tuned:.2f} of the tuned ping-pong",
+        f"{med('composed'):,.0f}",
+        f"{med('tuned'):,.0f} (ping-pong tuned like the nodes: EventsExecutor, raw CDR)",
+        r_comp,
+        r_comp >= 0.5,
+        f"{spread_comp}; the loop's 5 nodes in one process, the recorder in its own; separate: "
+        f"{ratio('shipped', 'tuned')[0]:.2f} of the tuned ping-pong",
     )
     report(
         "ROS lockstep: the price of the graph owner checks",
-        f"{s:,.0f} ticks/s (checks on)",
-        f"{_ticks_s(off):,.0f} ticks/s (WALKER_ROS_OWNER_CHECKS=off)",
-        s / _ticks_s(off),
-        s / _ticks_s(off) >= 0.9,
-        f"target: >= 0.9; per message, SingleThreadedExecutor (WALKER_ROS_OWNER_CHECKS="
-        f"message): {_ticks_s(per_msg):,.0f} ticks/s "
-        f"({_ticks_s(per_msg) / s:.2f} of the graph checks)",
+        f"{med('shipped'):,.0f} ticks/s (checks on)",
+        f"{med('off'):,.0f} ticks/s (WALKER_ROS_OWNER_CHECKS=off)",
+        r_off,
+        r_off >= 0.9,
+        f"target: >= 0.9; {spread_off}; per message, SingleThreadedExecutor "
+        f"(WALKER_ROS_OWNER_CHECKS=message, one run): {_ticks_s(per_msg):,.0f} ticks/s "
+        f"({_ticks_s(per_msg) / med('shipped'):.2f} of the graph checks)",
     )
     for name, row in profile_rows:
         report(f"  per tick: {name}", row, "", 0.0, True, "")
