@@ -73,7 +73,7 @@ def lockstep(report, steps: int = 40, rounds: int = 3) -> None:
         profile_rows = tick_profile(Path(prof["logs"]), int(prof["ticks"]), float(prof["wall"]))
 
     def ratio(num: str, den: str) -> tuple[float, str]:
-        rs = sorted(a / b for a, b in zip(runs[num], runs[den]))
+        rs = sorted(a / b for a, b in zip(runs[num], runs[den], strict=True))
         return statistics.median(rs), f"median of {rounds} rounds, {rs[0]:.3f} .. {rs[-1]:.3f}"
 
     def med(k: str) -> float:

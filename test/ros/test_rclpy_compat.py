@@ -4,6 +4,7 @@ checked against the installed rclpy: these fail when rclpy changes a behaviour a
 
 from __future__ import annotations
 
+import sys
 import time
 import warnings
 from collections.abc import Iterator
@@ -210,3 +211,78 @@ def test_patch_4_rclpys_clock_reader_is_found_and_its_callback_can_be_replaced(c
         executor.shutdown()
         for node in (plain, sim, talker):
             node.destroy_node()
+
+
+def _log_spy(monkeypatch) -> list[tuple]:
+    """Every call of rclpy's C log function from now on: (severity, name, message, function,
+    file, line)."""
+    from rclpy.impl.implementation_singleton import rclpy_implementation
+
+    calls: list[tuple] = []
+    write = rclpy_implementation.rclpy_logging_rcutils_log
+
+    def spy(*args):
+        calls.append(args)
+        return write(*args)
+
+    monkeypatch.setattr(rclpy_implementation, "rclpy_logging_rcutils_log", spy)
+    return calls
+
+
+def test_patch_5_rclpys_log_call_is_the_c_function_fastlogger_calls_with_the_same_arguments(
+    context, monkeypatch
+):
+    """rclpy's logger ends in ``rclpy_logging_rcutils_log(severity, name, message, function,
+    file, line)``; FastLogger calls it with the same arguments for the same call site."""
+    import os
+
+    from rclpy.node import Node
+
+    calls = _log_spy(monkeypatch)
+    node = Node("compat_log_probe", context=context)
+    try:
+        inner = node.get_logger()
+        fast = rclpy_compat.FastLogger(inner)
+        for logger in (inner, fast):  # one line: the same call site for both
+            logger.warning(f"probe {len(calls)}")
+        assert len(calls) == 2
+        (
+            (sev_r, name_r, msg_r, fn_r, file_r, line_r),
+            (sev_f, name_f, msg_f, fn_f, file_f, line_f),
+        ) = calls
+        assert (int(sev_r), name_r, fn_r, line_r) == (int(sev_f), name_f, fn_f, line_f)
+        assert (msg_r, msg_f) == ("probe 0", "probe 1")
+        assert os.path.abspath(file_r) == os.path.abspath(file_f) == os.path.abspath(__file__)
+        assert fn_f == sys._getframe().f_code.co_name  # this test
+    finally:
+        node.destroy_node()
+
+
+def test_fastlogger_throttles_per_call_site_skips_disabled_severities_and_leaves_once_to_rclpy(
+    context, monkeypatch
+):
+    from rclpy.logging import LoggingSeverity
+    from rclpy.node import Node
+
+    calls = _log_spy(monkeypatch)
+    node = Node("compat_log_throttle", context=context)
+    try:
+        fast = rclpy_compat.FastLogger(node.get_logger())
+        clock = [100.0]
+        monkeypatch.setattr(rclpy_compat.time, "monotonic", lambda: clock[0])
+        for i in range(6):  # one site: written at 100.0, 102.0 and 104.0
+            fast.info(f"a {i}", throttle_duration_sec=2.0)
+            clock[0] += 1.0
+        clock[0] = 100.0
+        fast.info("b", throttle_duration_sec=2.0)  # another site: its own throttle
+        assert [c[2] for c in calls] == ["a 0", "a 2", "a 4", "b"]
+        calls.clear()
+        node.get_logger().set_level(LoggingSeverity.WARN)
+        assert fast.info("not written") is False and calls == []
+        assert fast.error("written") is True and [c[2] for c in calls] == ["written"]
+        calls.clear()
+        for _ in range(3):
+            fast.error("once", once=True)  # rclpy's filter, rclpy's logger
+        assert [c[2] for c in calls] == ["once"]
+    finally:
+        node.destroy_node()

@@ -177,6 +177,14 @@ class WalkerNode(SimTimeNode):
         for module in self.COMPILED:
             importlib.import_module(module).prepare()
 
+    def get_logger(self):
+        """This node's logger: rclpy's, at a few microseconds a line (``rclpy_compat.FastLogger``;
+        rclpy's own costs ~0.45 ms a line, which is a late tick at 1 kHz)."""
+        fast = self.__dict__.get("_fast_logger")
+        if fast is None:
+            fast = self.__dict__["_fast_logger"] = rclpy_compat.FastLogger(super().get_logger())
+        return fast
+
     def _on_run_end(self, msg) -> None:
         if self.run_end is not None:
             return

@@ -1,6 +1,6 @@
 """Every use of a private rclpy API in walker_ros, in one place.
 
-rclpy gives no public way to do four things the nodes need; each is done here, by the internal
+rclpy gives no public way to do five things the nodes need; each is done here, by the internal
 it relies on, and ``test/ros/test_rclpy_compat.py`` checks each of those reliances against the
 installed rclpy (it fails when rclpy changes the behaviour a patch relies on):
 
@@ -19,12 +19,22 @@ installed rclpy (it fails when rclpy changes the behaviour a patch relies on):
 4. **rclpy's own /clock reader** (``clock_subscription``): ``Node._time_source._clock_sub``,
    the /clock subscription of a node with ``use_sim_time`` true; its public ``callback`` is what
    the executor calls.
+5. **A log call that costs microseconds** (``FastLogger``): rclpy's ``RcutilsLogger.log`` finds
+   its caller with ``inspect.getframeinfo`` twice per call, which reads the caller's source file
+   (``realpath``, ~28 ``lstat`` calls): 420-460 us a line here, also for a throttled line that
+   is then not written. A walker node's mid-stance progress line made the tick after every
+   mid-stance late in realtime mode at 1 kHz, and a flood of rejected or accepted messages cost
+   that much per message. ``FastLogger`` checks the severity and calls the same C function,
+   ``rclpy_logging_rcutils_log(severity, name, message, function, file, line)``, with the
+   caller's frame from ``sys._getframe``; it throttles by call site itself.
 
 Checked against rclpy ``RCLPY_CHECKED`` (ROS 2 Kilted, the PyPI wheel ``ros-rclpy``).
 """
 
 from __future__ import annotations
 
+import sys
+import time
 from typing import Any
 
 from rclpy.node import Node
@@ -108,3 +118,76 @@ def set_parameter_override(node: Node, parameter) -> None:
 def clock_subscription(node: Node):
     """rclpy's own /clock subscription of ``node`` (``use_sim_time`` true), or None (patch 4)."""
     return getattr(getattr(node, "_time_source", None), "_clock_sub", None)
+
+
+class FastLogger:
+    """A node's rclpy logger with rclpy's per-call cost taken out (patch 5).
+
+    ``debug`` .. ``fatal`` and ``log`` write what rclpy's would (the logger's name, severity,
+    message and the calling function, file and line, through rcutils: the console, the log file
+    and /rosout), with ``throttle_duration_sec`` kept per call site (the first call writes;
+    later ones only once that many seconds of steady time have passed since the last written).
+    rclpy's other filters (``once``, ``skip_first``) and everything else go to rclpy's logger."""
+
+    def __init__(self, inner) -> None:
+        from rclpy.impl.implementation_singleton import rclpy_implementation
+
+        self._inner = inner
+        self._write = rclpy_implementation.rclpy_logging_rcutils_log
+        self._last_written: dict[tuple, float] = {}
+
+    def __getattr__(self, name: str):
+        return getattr(self._inner, name)
+
+    def _log(self, message: str, severity, kwargs: dict) -> bool:
+        throttle = kwargs.pop("throttle_duration_sec", None)
+        if kwargs:  # another rclpy filter: rclpy's logger (slow, correct)
+            if throttle is not None:
+                kwargs["throttle_duration_sec"] = throttle
+            return self._inner.log(message, severity, **kwargs)
+        if not self._inner.is_enabled_for(severity):
+            return False
+        frame = sys._getframe(2)  # the caller of debug/info/...
+        if throttle is not None:
+            site = (frame.f_code, frame.f_lasti)
+            now = time.monotonic()
+            last = self._last_written.get(site)
+            if last is not None and now - last < throttle:
+                return False
+            self._last_written[site] = now
+        code = frame.f_code
+        self._write(
+            int(severity), self._inner.name, message, code.co_name, code.co_filename, frame.f_lineno
+        )
+        return True
+
+    def log(self, message: str, severity, **kwargs) -> bool:
+        if "name" in kwargs:  # under another logger's name: rclpy's logger
+            return self._inner.log(message, severity, **kwargs)
+        return self._log(message, severity, kwargs)
+
+    def debug(self, message: str, **kwargs) -> bool:
+        return self._log(message, _SEVERITY["DEBUG"], kwargs)
+
+    def info(self, message: str, **kwargs) -> bool:
+        return self._log(message, _SEVERITY["INFO"], kwargs)
+
+    def warning(self, message: str, **kwargs) -> bool:
+        return self._log(message, _SEVERITY["WARN"], kwargs)
+
+    warn = warning
+
+    def error(self, message: str, **kwargs) -> bool:
+        return self._log(message, _SEVERITY["ERROR"], kwargs)
+
+    def fatal(self, message: str, **kwargs) -> bool:
+        return self._log(message, _SEVERITY["FATAL"], kwargs)
+
+
+def _severities() -> dict:
+    from rclpy.logging import LoggingSeverity
+
+    return {s.name: s for s in LoggingSeverity}
+
+
+_SEVERITY = _severities()

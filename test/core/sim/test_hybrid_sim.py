@@ -85,3 +85,29 @@ def test_min_foot_clearance_matches_dop853_at_the_simulators_samples():
     inner = (t >= t[0] + 0.05 * span) & (t <= t_strike - 0.05 * span)
     assert strike.min_foot_clearance == pytest.approx(height[inner].min(), abs=1e-10)
     assert strike.min_foot_clearance > 1e-3  # the passive swing foot clears the ground
+
+
+def test_trace_buffer_holds_what_the_per_tick_arrays_held_in_order_as_it_grows():
+    """The swing's samples, appended tick by tick past the buffer's first capacity, read back as
+    the concatenation of the per-tick arrays (column 0 made the sample's time) - the same
+    floats, so the strike's minima are unchanged; clear() starts the next swing empty."""
+    import numpy as np
+
+    from walker_ros.core.sim.hybrid_sim import TraceBuffer
+
+    rng = np.random.default_rng(3)
+    buf, raw = TraceBuffer(capacity=8), TraceBuffer(capacity=8)
+    ticks = [(0.01 * i, rng.normal(size=(int(rng.integers(1, 7)), 5))) for i in range(40)]
+    for t0, tr in ticks:
+        buf.append(tr, t0)
+        raw.append(tr)
+    want = np.concatenate([tr for _, tr in ticks])
+    want_t = np.concatenate([t0 + tr[:, 0] for t0, tr in ticks])
+    assert len(buf) == len(want) > 8
+    assert np.array_equal(buf.rows()[:, 1:], want[:, 1:])
+    assert np.array_equal(buf.rows()[:, 0], want_t)
+    assert np.array_equal(raw.rows(), want)
+    buf.clear()
+    assert len(buf) == 0 and buf.rows().shape == (0, 5)
+    buf.append(ticks[0][1], 1.5)
+    assert np.array_equal(buf.rows()[:, 0], 1.5 + ticks[0][1][:, 0])

@@ -90,6 +90,48 @@ class FallEvent:
 SimEvent = MidStanceEvent | ContactEvent | FootStrikeEvent | FallEvent
 
 
+class TraceBuffer:
+    """The sub-step samples of one part of a swing, tick after tick, in one growing array.
+
+    The strike reads the whole swing's samples (its clearance, its deepest point). Kept as a
+    list of one small array per tick, that read was a concatenation of ~250 arrays at 200 Hz,
+    ~1,200 at 1 kHz: 1-3 ms inside the strike's tick, which made the tick after every strike
+    late in realtime mode at 1 kHz. Appending into one array (doubled when full) costs a copy
+    of the tick's rows; the read is a slice. The same samples in the same order: the minima
+    are the same floats."""
+
+    __slots__ = ("_data", "_n")
+
+    def __init__(self, capacity: int = 1024, columns: int = 5) -> None:
+        self._data = np.empty((capacity, columns))
+        self._n = 0
+
+    def __len__(self) -> int:
+        return self._n
+
+    def append(self, trace: np.ndarray, time_offset: float | None = None) -> None:
+        """Add ``trace``'s rows; with ``time_offset``, column 0 (time since the segment's start)
+        becomes the sample's time, ``time_offset + elapsed``."""
+        k = len(trace)
+        n = self._n
+        if n + k > len(self._data):
+            grown = np.empty((max(2 * len(self._data), n + k), self._data.shape[1]))
+            grown[:n] = self._data[:n]
+            self._data = grown
+        block = self._data[n : n + k]
+        block[:] = trace
+        if time_offset is not None:
+            block[:, 0] = time_offset + trace[:, 0]
+        self._n = n + k
+
+    def rows(self) -> np.ndarray:
+        """The samples so far (a view: valid until the next ``append`` or ``clear``)."""
+        return self._data[: self._n]
+
+    def clear(self) -> None:
+        self._n = 0
+
+
 @dataclass
 class WalkerSimulator:
     """Hybrid simulator state and stepping.
@@ -129,10 +171,10 @@ class WalkerSimulator:
     fallen: FallEvent | None = None
     pending_step_impulses: dict[int, float] = field(default_factory=dict)
     pending_timed_impulses: list[tuple[float, float]] = field(default_factory=list)
-    # sub-step traces of the swing so far this step, with the time each segment started
-    _swing_traces: list[tuple[float, np.ndarray]] = field(default_factory=list)
+    # sub-step samples of the swing so far this step (column 0: the sample's time) ...
+    _swing_traces: TraceBuffer = field(default_factory=lambda: TraceBuffer())
     # ... and of the swing from the last strike to mid-stance (for min_foot_height)
-    _approach_traces: list[np.ndarray] = field(default_factory=list)
+    _approach_traces: TraceBuffer = field(default_factory=lambda: TraceBuffer())
     vertex_rad: float = 0.0  # slope change at the stance foot (this stance's minus the last)
     hip_work_step: float = 0.0  # |hip work| since the last mid-stance (m g l), see energy.py
     last_step_hip_work: float = 0.0  # |hip work| of the step that ended at the last mid-stance
@@ -181,8 +223,8 @@ class WalkerSimulator:
         self.push_off = 0.0
         self.fallen = None
         self.pending_timed_impulses = []
-        self._swing_traces = []
-        self._approach_traces = []
+        self._swing_traces.clear()
+        self._approach_traces.clear()
         self.vertex_rad = 0.0
         self.hip_work_step = 0.0
         self.last_step_hip_work = 0.0
@@ -241,7 +283,7 @@ class WalkerSimulator:
             trace = res.trace
             if trace is not None and len(trace):
                 if self.phase is Phase.TO_STRIKE:
-                    self._swing_traces.append((self.time, trace))
+                    self._swing_traces.append(trace, self.time)
                 else:
                     self._approach_traces.append(trace)
             if tau != 0.0:  # hip power -tau phi' over each sub-step (energy.py)
@@ -323,11 +365,10 @@ class WalkerSimulator:
 
     def _clearance(self, strike_time: float) -> tuple[float, float]:
         """(min_foot_clearance, max_foot_dip) of the swing so far."""
-        if not self._swing_traces:
+        if not len(self._swing_traces):
             return math.nan, 0.0
-        t = np.concatenate([t0 + tr[:, 0] for t0, tr in self._swing_traces])
-        rows = np.concatenate([tr for _, tr in self._swing_traces])
-        theta, phi = rows[:, 1], rows[:, 3]
+        rows = self._swing_traces.rows()
+        t, theta, phi = rows[:, 0], rows[:, 1], rows[:, 3]
         return min_clearance_ahead(t, theta, phi, strike_time), max_dip_ahead(theta, phi)
 
     def _strike(self) -> FootStrikeEvent:
@@ -339,9 +380,9 @@ class WalkerSimulator:
             # Keep the stance leg's angle to gravity (theta - slope) continuous across the change.
             after = after._replace(theta=after.theta + new_slope - old_slope)
         clearance, dip = self._clearance(self.time)
-        traces = self._approach_traces + [tr for _, tr in self._swing_traces]
         vertex = self.vertex_rad
-        rows = np.concatenate(traces) if traces else _NO_TRACE  # one array: min is exact
+        # one array (min is exact); column 0 (times) differs between the two and is not read
+        rows = np.concatenate((self._approach_traces.rows(), self._swing_traces.rows()))
         least = (
             float(np.min(foot_height_over_ground(rows[:, 1], rows[:, 3], vertex)))
             if len(rows)
@@ -363,8 +404,8 @@ class WalkerSimulator:
         self.state = after
         self.phase = Phase.TO_MID_STANCE
         self.push_off = 0.0
-        self._swing_traces = []
-        self._approach_traces = []
+        self._swing_traces.clear()
+        self._approach_traces.clear()
         self.vertex_rad = new_slope - old_slope
         return event
 
