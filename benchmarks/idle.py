@@ -21,7 +21,9 @@ NODES = [
 ]
 
 
-SETTLE_S = 5.0  # after the last node's "ready": discovery's first burst is over
+# after the last node's "ready": discovery's first burst is over, and the sim looks for its
+# graph twice a second instead of ten times (sim_node.START_POLL_FAST_S: start-up, not idle)
+SETTLE_S = 12.0
 
 
 def _wait_ready(logs: dict[str, Path], timeout_s: float = 120.0) -> None:
@@ -34,7 +36,9 @@ def _wait_ready(logs: dict[str, Path], timeout_s: float = 120.0) -> None:
     raise RuntimeError(f"idle benchmark: {missing} never said ready")
 
 
-def run(report, seconds: float = 10.0) -> None:
+def run(report, seconds: float = 30.0) -> None:
+    """CPU seconds over ``seconds`` of wall time: /proc's clock ticks (10 ms), so 30 s resolve
+    0.03 % of a core (10 s resolved 0.1 %, a fifth of the target)."""
     from ament_index_python.packages import get_package_prefix
 
     prefix = Path(get_package_prefix("walker_ros")) / "lib" / "walker_ros"

@@ -160,3 +160,87 @@ def test_take_step_rejects_what_its_check_refuses_and_joins_the_rest():
         [(2, {"contact": "c2", "estimate": est})],
     ]
     assert sum(node.rejected.values()) == 2  # no more rejections
+
+
+def test_a_quiet_value_waits_for_the_heartbeat_and_any_other_change_is_sent_at_once(monkeypatch):
+    """The recorder counts the diagnostics it records: were its message count a change to report
+    at once, an idle recorder would report, record and fsync every second for ever."""
+    import rclpy
+
+    from walker_ros.ros import node_base, rclpy_compat
+    from walker_ros.ros.node_base import WalkerNode
+    from walker_ros.ros.nodes.recorder_node import RecorderNode
+
+    assert {"messages", "flushes"} <= set(RecorderNode.DIAGNOSTICS_QUIET)
+
+    class Probe(WalkerNode):
+        DIAGNOSTICS_QUIET = ("count",)
+        count, mode = 0, "a"
+
+        def diagnostic_values(self) -> dict[str, str]:
+            return {"count": str(self.count), "mode": self.mode}
+
+    now = [1000.0]
+    monkeypatch.setattr(node_base.time, "monotonic", lambda: now[0])
+    rclpy.init(args=["probe"])
+    node = Probe("quiet_probe")
+    try:
+        assert isinstance(node.get_logger(), rclpy_compat.FastLogger)
+        sent: list[dict] = []
+        monkeypatch.setattr(
+            node._diag_pub,
+            "publish",
+            lambda arr: sent.append({kv.key: kv.value for kv in arr.status[0].values}),
+        )
+        node._diagnostics_due()
+        node.count = 1  # quiet: waits
+        now[0] += 1.0
+        node._diagnostics_due()
+        node.mode = "b"  # not quiet: at once, with the count as it is now
+        now[0] += 1.0
+        node._diagnostics_due()
+        node.count = 2
+        now[0] += 1.0
+        node._diagnostics_due()
+        now[0] += node.DIAGNOSTICS_HEARTBEAT_S  # the heartbeat carries the quiet change
+        node._diagnostics_due()
+        assert [(d["count"], d["mode"]) for d in sent] == [("0", "a"), ("1", "b"), ("2", "b")]
+    finally:
+        node.destroy_node()
+        rclpy.shutdown()
+
+
+def test_a_sim_whose_graph_is_not_up_looks_for_it_ten_times_a_second_then_twice(monkeypatch):
+    """Start-up is fast (a launcher's stack is up in 1-3 s); a sim still waiting after
+    START_POLL_FAST_S waits for someone, and its polling was most of its idle CPU. The start
+    timeout still ends it."""
+    import rclpy
+
+    from walker_ros import exit_codes
+    from walker_ros.ros.nodes import sim_node
+
+    now = [500.0]
+    monkeypatch.setattr(sim_node.time, "monotonic", lambda: now[0])
+    rclpy.init(args=["probe"])
+    node = sim_node.SimNode(
+        ["--ros-args", "-p", "wait_for_nodes:=['nobody']", "-p", "start_timeout_s:=30.0"]
+    )
+    try:
+        period = lambda: node.start_timer.timer_period_ns / 1e9  # noqa: E731
+        assert period() == pytest.approx(sim_node.START_POLL_S)
+        now[0] += sim_node.START_POLL_FAST_S - 0.5
+        node.try_start()
+        assert period() == pytest.approx(sim_node.START_POLL_S)
+        now[0] += 1.0
+        node.try_start()
+        assert (
+            period() == pytest.approx(sim_node.START_POLL_SLOW_S)
+            and not node.start_timer.is_canceled()
+        )
+        assert node.exit_code is None
+        now[0] += 30.0
+        node.try_start()
+        assert node.exit_code == exit_codes.START_TIMEOUT
+    finally:
+        node.destroy_node()
+        rclpy.shutdown()

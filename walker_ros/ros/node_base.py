@@ -587,16 +587,28 @@ class WalkerNode(SimTimeNode):
         ``DIAGNOSTICS_HEARTBEAT_S`` - an idle node costs almost nothing, and a status is stamped
         at the sim time of the input it reports on."""
         content = self._diagnostic_content()
-        key = (content[0], content[1], tuple(content[2].items()))
+        key = self._diagnostics_key(content)
         if key == self._diag_sent and (
             time.monotonic() - self._diag_sent_at < self.DIAGNOSTICS_HEARTBEAT_S
         ):
             return
         self.publish_diagnostics(content)
 
+    #: values whose change alone waits for the heartbeat: counts that move because the node
+    #: records its own diagnostics (the recorder: each report it records is one more message and,
+    #: flushed, one more flush - published at once, that was a report, a record and an fsync every
+    #: second of an idle run, for ever)
+    DIAGNOSTICS_QUIET: tuple[str, ...] = ()
+
+    def _diagnostics_key(self, content: tuple) -> tuple:
+        level, message, values = content
+        quiet = self.DIAGNOSTICS_QUIET
+        return (level, message, tuple((k, v) for k, v in values.items() if k not in quiet))
+
     def publish_diagnostics(self, content: tuple | None = None) -> None:
-        level, message, values = content if content is not None else self._diagnostic_content()
-        self._diag_sent = (level, message, tuple(values.items()))
+        content = content if content is not None else self._diagnostic_content()
+        level, message, values = content
+        self._diag_sent = self._diagnostics_key(content)
         self._diag_sent_at = time.monotonic()
         status = DiagnosticStatus(
             level=level,

@@ -389,6 +389,8 @@ class RecorderNode(WalkerNode):
             self.publish_progress()
 
     # -- end ----------------------------------------------------------------------------------
+    DIAGNOSTICS_QUIET = ("messages", "flushes")
+
     def diagnostic_values(self) -> dict[str, str]:
         return {
             "topics": str(len(self.subs)),

@@ -68,6 +68,9 @@ LEVELS = {
     "warn": DiagnosticStatus.WARN,
     "error": DiagnosticStatus.ERROR,
 }
+#: how often the sim looks whether its graph is up: every START_POLL_S for the first
+#: START_POLL_FAST_S (a launcher's stack is up in 1-3 s), then every START_POLL_SLOW_S
+START_POLL_S, START_POLL_FAST_S, START_POLL_SLOW_S = 0.1, 10.0, 0.5
 ACK_WAIT_S = 1.0  # lockstep back-pressure: at most this long for the readers' acknowledgements
 
 
@@ -180,7 +183,8 @@ class SimNode(WalkerNode):
                 fast=(cdr.CLOCK.unpack, lambda v: self.recorded(v[0] * 1_000_000_000 + v[1])),
                 owner=p["recorder_node"].rstrip("/").rsplit("/", 1)[-1],
             )
-        self.start_timer = self.wall_timer(0.1, self.try_start)
+        self.start_timer = self.wall_timer(START_POLL_S, self.try_start)
+        self.start_poll_slow = False
         self.watchdog = None  # lockstep: the protocol's timeouts, checked once the run started
 
     def ready_details(self) -> str:
@@ -226,7 +230,14 @@ class SimNode(WalkerNode):
             self.p["recorder_node"],
         )
         if not ready or (self.proto.pace_recorder and not self.proto.recorder_ready):
-            if time.monotonic() - self.start_since > self.p["start_timeout_s"]:
+            waited_s = time.monotonic() - self.start_since
+            if waited_s > START_POLL_FAST_S and not self.start_poll_slow:
+                # a graph not up after START_POLL_FAST_S waits for someone (a node started by
+                # hand): look twice a second, not ten times (the idle CPU of a waiting sim)
+                self.start_timer.cancel()
+                self.start_timer = self.wall_timer(START_POLL_SLOW_S, self.try_start)
+                self.start_poll_slow = True
+            if waited_s > self.p["start_timeout_s"]:
                 missing = [n for n in self.required_nodes() if n not in self.get_node_names()]
                 self.get_logger().error(
                     f"the graph did not come up within start_timeout_s = "
