@@ -26,14 +26,24 @@ NODES = [
 SETTLE_S = 12.0
 
 
-def _wait_ready(logs: dict[str, Path], timeout_s: float = 120.0) -> None:
+def _wait_ready(logs: dict[str, Path], procs: dict, timeout_s: float = 120.0) -> None:
     end = time.monotonic() + timeout_s
     while time.monotonic() < end:
         if all(": ready" in p.read_text(errors="replace") for p in logs.values()):
             return
+        if any(p.poll() is not None for p in procs.values()):
+            break  # a node ended: it will not say ready
         time.sleep(0.2)
     missing = [n for n, p in logs.items() if ": ready" not in p.read_text(errors="replace")]
-    raise RuntimeError(f"idle benchmark: {missing} never said ready")
+    why = []
+    for n in missing:
+        lines = logs[n].read_text(errors="replace").strip().splitlines()
+        status = procs[n].poll()
+        why.append(
+            f"{n} ({'running' if status is None else f'exited {status}'}): "
+            f"{lines[-1] if lines else 'no output'}"
+        )
+    raise RuntimeError("idle benchmark: never said ready: " + "; ".join(why))
 
 
 def run(report, seconds: float = 30.0) -> None:
@@ -45,29 +55,13 @@ def run(report, seconds: float = 30.0) -> None:
     env = dict(os.environ, ROS_DOMAIN_ID=str(int(os.environ.get("ROS_DOMAIN_ID", "42")) + 50))
     with tempfile.TemporaryDirectory() as d:
         procs, logs = {}, {}
-        for n in NODES:
-            args = ["--ros-args", "-p", f"bag_path:={d}/bag"] if n == "recorder_node" else []
-            if n == "sim_node":
-                args = [
-                    "--ros-args",
-                    "-p",
-                    "wait_for_nodes:=['nobody']",
-                    "-p",
-                    "start_timeout_s:=3600.0",
-                ]
-            logs[n] = Path(d) / f"{n}.log"
-            with open(logs[n], "wb") as log:
-                procs[n] = subprocess.Popen(
-                    [str(prefix / n), *args], env=env, stdout=log, stderr=subprocess.STDOUT
-                )
-        _wait_ready(logs)
-        time.sleep(SETTLE_S)
-        c0 = {n: cpu_seconds(p.pid) for n, p in procs.items()}
-        time.sleep(seconds)
-        use = {n: (cpu_seconds(p.pid) - c0[n]) / seconds for n, p in procs.items()}
-        for p in procs.values():
-            p.terminate()
-            p.wait(10)
+        try:
+            use = _measure(procs, logs, prefix, env, d, seconds)
+        finally:
+            for p in procs.values():
+                if p.poll() is None:
+                    p.terminate()
+                    p.wait(10)
     worst = max(use, key=use.get)
     report(
         "idle: CPU of an idle node (worst of 6)",
@@ -78,3 +72,27 @@ def run(report, seconds: float = 30.0) -> None:
         ", ".join(f"{n.replace('_node', '')} {u:.2%}" for n, u in use.items()),
     )
     _ = PYTHON, ROOT
+
+
+def _measure(procs: dict, logs: dict, prefix: Path, env: dict, d: str, seconds: float) -> dict:
+    """Start the six nodes, wait for their ready lines and SETTLE_S, then CPU per node."""
+    for n in NODES:
+        args = ["--ros-args", "-p", f"bag_path:={d}/bag"] if n == "recorder_node" else []
+        if n == "sim_node":
+            args = [
+                "--ros-args",
+                "-p",
+                "wait_for_nodes:=['nobody']",
+                "-p",
+                "start_timeout_s:=3600.0",
+            ]
+        logs[n] = Path(d) / f"{n}.log"
+        with open(logs[n], "wb") as log:
+            procs[n] = subprocess.Popen(
+                [str(prefix / n), *args], env=env, stdout=log, stderr=subprocess.STDOUT
+            )
+    _wait_ready(logs, procs)
+    time.sleep(SETTLE_S)
+    c0 = {n: cpu_seconds(p.pid) for n, p in procs.items()}
+    time.sleep(seconds)
+    return {n: (cpu_seconds(p.pid) - c0[n]) / seconds for n, p in procs.items()}

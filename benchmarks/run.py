@@ -59,7 +59,7 @@ def main() -> int:
             try:
                 fn()
             except Exception as exc:  # a benchmark that cannot run is reported, not hidden
-                report(name, "ERROR", str(exc)[:60], 0.0, False, type(exc).__name__)
+                report(name, "ERROR", type(exc).__name__, 0.0, False, str(exc)[:600])
     out = ROOT / "out" / "bench"
     out.mkdir(parents=True, exist_ok=True)
     lines = [
