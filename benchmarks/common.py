@@ -18,6 +18,12 @@ FINISHED = re.compile(
 )
 
 
+def domain(offset: int) -> str:
+    """A ROS domain of a benchmark's own: ``offset`` from this run's ROS_DOMAIN_ID, wrapped into
+    the 0 .. 232 Fast DDS can reach (a domain past 232 has no port: every node exits 1)."""
+    return str((int(os.environ.get("ROS_DOMAIN_ID", "42")) + offset) % 233)
+
+
 def scenario(text: str) -> Path:
     f = tempfile.NamedTemporaryFile("w", suffix=".yaml", delete=False)
     f.write(text)

@@ -9,7 +9,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from common import PYTHON, ROOT, cpu_seconds
+from common import PYTHON, ROOT, cpu_seconds, domain
 
 NODES = [
     "sim_node",
@@ -52,7 +52,7 @@ def run(report, seconds: float = 30.0) -> None:
     from ament_index_python.packages import get_package_prefix
 
     prefix = Path(get_package_prefix("walker_ros")) / "lib" / "walker_ros"
-    env = dict(os.environ, ROS_DOMAIN_ID=str(int(os.environ.get("ROS_DOMAIN_ID", "42")) + 50))
+    env = dict(os.environ, ROS_DOMAIN_ID=domain(50))
     with tempfile.TemporaryDirectory() as d:
         procs, logs = {}, {}
         try:

@@ -18,6 +18,7 @@ import time
 from pathlib import Path
 
 import yaml
+from common import domain
 
 
 def flood(publish, message, rate: float, seconds: float, clock=time.perf_counter):
@@ -91,7 +92,18 @@ def _publish_and_count(rec, rate: float, seconds: float, bag: Path):
 
 
 def run(report, seconds: float = 3.0) -> None:
-    os.environ["ROS_DOMAIN_ID"] = str(int(os.environ.get("ROS_DOMAIN_ID", "42")) + 51)
+    given = os.environ.get("ROS_DOMAIN_ID")
+    os.environ["ROS_DOMAIN_ID"] = domain(51)  # rclpy.init reads it; put back below
+    try:
+        _run(report, seconds)
+    finally:
+        if given is None:
+            os.environ.pop("ROS_DOMAIN_ID", None)
+        else:
+            os.environ["ROS_DOMAIN_ID"] = given
+
+
+def _run(report, seconds: float) -> None:
     best, first_loss, detail = 0.0, None, []
     with tempfile.TemporaryDirectory() as d:
         rate = 1000.0
