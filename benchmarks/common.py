@@ -19,9 +19,16 @@ FINISHED = re.compile(
 
 
 def domain(offset: int) -> str:
-    """A ROS domain of a benchmark's own: ``offset`` from this run's ROS_DOMAIN_ID, wrapped into
-    the 0 .. 232 Fast DDS can reach (a domain past 232 has no port: every node exits 1)."""
-    return str((int(os.environ.get("ROS_DOMAIN_ID", "42")) + offset) % 233)
+    """A ROS domain of a benchmark's own: ``offset`` from this run's ROS_DOMAIN_ID. Fast DDS has
+    ports for domains 0 .. 232 only (past that every node exits 1), and wrapping round would land
+    in domains others use: a run whose offset goes past 232 stops here and says so."""
+    base = int(os.environ.get("ROS_DOMAIN_ID", "42"))
+    if not 0 <= base + offset <= 232:
+        raise RuntimeError(
+            f"ROS_DOMAIN_ID {base} + {offset} is past 232, the last domain Fast DDS has ports "
+            f"for: run make bench with ROS_DOMAIN_ID at most {232 - offset}"
+        )
+    return str(base + offset)
 
 
 def scenario(text: str) -> Path:

@@ -261,6 +261,8 @@ def test_patch_5_rclpys_log_call_is_the_c_function_fastlogger_calls_with_the_sam
 def test_fastlogger_throttles_per_call_site_skips_disabled_severities_and_leaves_once_to_rclpy(
     context, monkeypatch
 ):
+    import os
+
     from rclpy.logging import LoggingSeverity
     from rclpy.node import Node
 
@@ -281,8 +283,12 @@ def test_fastlogger_throttles_per_call_site_skips_disabled_severities_and_leaves
         assert fast.info("not written") is False and calls == []
         assert fast.error("written") is True and [c[2] for c in calls] == ["written"]
         calls.clear()
-        for _ in range(3):
-            fast.error("once", once=True)  # rclpy's filter, rclpy's logger
-        assert [c[2] for c in calls] == ["once"]
+        for _ in range(3):  # rclpy's filter, rclpy's logger: each call site its own
+            fast.error("once", once=True)
+            fast.fatal("once more", once=True)
+        assert [c[2] for c in calls] == ["once", "once more"]
+        (_, _, _, fn_a, file_a, line_a), (_, _, _, fn_b, file_b, line_b) = calls
+        assert fn_a == fn_b == sys._getframe().f_code.co_name and line_b == line_a + 1
+        assert os.path.abspath(file_a) == os.path.abspath(__file__)
     finally:
         node.destroy_node()

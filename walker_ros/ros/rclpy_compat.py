@@ -26,7 +26,11 @@ installed rclpy (it fails when rclpy changes the behaviour a patch relies on):
    mid-stance late in realtime mode at 1 kHz, and a flood of rejected or accepted messages cost
    that much per message. ``FastLogger`` checks the severity and calls the same C function,
    ``rclpy_logging_rcutils_log(severity, name, message, function, file, line)``, with the
-   caller's frame from ``sys._getframe``; it throttles by call site itself.
+   caller's frame from ``sys._getframe``; it throttles by call site itself. A call with another
+   of rclpy's filters (``once``, ``skip_first``) goes to rclpy's logger, which takes as its
+   caller the first frame outside the files in ``rclpy.impl.rcutils_logger._internal_callers``
+   (a list rclpy keeps open to third parties); this file is added to it, so such a call is
+   credited to its own call site, not to ``FastLogger``'s.
 
 Checked against rclpy ``RCLPY_CHECKED`` (ROS 2 Kilted, the PyPI wheel ``ros-rclpy``).
 """
@@ -130,8 +134,14 @@ class FastLogger:
     rclpy's other filters (``once``, ``skip_first``) and everything else go to rclpy's logger."""
 
     def __init__(self, inner) -> None:
+        import os
+
+        from rclpy.impl import rcutils_logger
         from rclpy.impl.implementation_singleton import rclpy_implementation
 
+        here = os.path.realpath(__file__)
+        if here not in rcutils_logger._internal_callers:
+            rcutils_logger._internal_callers.append(here)
         self._inner = inner
         self._write = rclpy_implementation.rclpy_logging_rcutils_log
         self._last_written: dict[tuple, float] = {}
