@@ -289,6 +289,6 @@ def test_fastlogger_throttles_per_call_site_skips_disabled_severities_and_leaves
         assert [c[2] for c in calls] == ["once", "once more"]
         (_, _, _, fn_a, file_a, line_a), (_, _, _, fn_b, file_b, line_b) = calls
         assert fn_a == fn_b == sys._getframe().f_code.co_name and line_b == line_a + 1
-        assert os.path.abspath(file_a) == os.path.abspath(__file__)
+        assert os.path.abspath(file_a) == os.path.abspath(file_b) == os.path.abspath(__file__)
     finally:
         node.destroy_node()
