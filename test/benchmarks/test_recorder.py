@@ -5,9 +5,11 @@ recorder line here) and reports the refusals instead."""
 from __future__ import annotations
 
 import importlib.util
+import sys
 
 from conftest import ROOT
 
+sys.path.insert(0, str(ROOT / "benchmarks"))  # its sibling modules, as benchmarks/run.py does
 _spec = importlib.util.spec_from_file_location(
     "bench_recorder", ROOT / "benchmarks" / "recorder.py"
 )
