@@ -41,6 +41,7 @@ import sys
 import time
 from typing import Any
 
+from rclpy.logging import LoggingSeverity
 from rclpy.node import Node
 
 #: the rclpy release every patch here was checked against (``rclpy_version()`` is the installed)
@@ -177,27 +178,18 @@ class FastLogger:
         return self._log(message, severity, kwargs)
 
     def debug(self, message: str, **kwargs) -> bool:
-        return self._log(message, _SEVERITY["DEBUG"], kwargs)
+        return self._log(message, LoggingSeverity.DEBUG, kwargs)
 
     def info(self, message: str, **kwargs) -> bool:
-        return self._log(message, _SEVERITY["INFO"], kwargs)
+        return self._log(message, LoggingSeverity.INFO, kwargs)
 
     def warning(self, message: str, **kwargs) -> bool:
-        return self._log(message, _SEVERITY["WARN"], kwargs)
+        return self._log(message, LoggingSeverity.WARN, kwargs)
 
     warn = warning
 
     def error(self, message: str, **kwargs) -> bool:
-        return self._log(message, _SEVERITY["ERROR"], kwargs)
+        return self._log(message, LoggingSeverity.ERROR, kwargs)
 
     def fatal(self, message: str, **kwargs) -> bool:
-        return self._log(message, _SEVERITY["FATAL"], kwargs)
-
-
-def _severities() -> dict:
-    from rclpy.logging import LoggingSeverity
-
-    return {s.name: s for s in LoggingSeverity}
-
-
-_SEVERITY = _severities()
+        return self._log(message, LoggingSeverity.FATAL, kwargs)
