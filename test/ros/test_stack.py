@@ -14,6 +14,7 @@ import time
 import pytest
 from conftest import PYTHON, ROOT
 from stack_helpers import (
+    diagnostics_values,
     metadata_counts,
     read_topics,
     run_stack,
@@ -80,7 +81,14 @@ def test_bag_is_complete_and_rosbags_reads_it_with_its_own_schemas(two_runs):
     assert [m.step for m in msgs["/walker/gait_reference"]] == list(range(STEPS + 1))
     # One torque answer accepted per tick; a few ticks are answered twice (the tags changed).
     ticks = {m.tick for m in msgs["/walker/hip_torque"]}
-    assert len(ticks) == len(msgs["/walker/joint_states"]) == len(msgs["/clock"])
+    js_stamps = [(m.header.stamp.sec, m.header.stamp.nanosec) for m in msgs["/walker/joint_states"]]
+    assert len(ticks) == len(set(js_stamps)) == len(msgs["/clock"])
+    # A joint state appears twice only if the sim re-sent it (no answer within reask_s: a
+    # loaded machine, or a controller that had not yet matched the sim's first sample), and the
+    # sim's last report counts each one (the CI at 979564b re-sent one).
+    sim_last = diagnostics_values(msgs["/diagnostics"], "/walker/sim")[-1]
+    resent = int(sim_last.get("joint states re-sent", "0"))
+    assert len(js_stamps) - len(set(js_stamps)) == resent
     js = msgs["/walker/joint_states"][0]
     assert list(js.name) == ["stance_leg", "hip"] and len(js.position) == 2
 
