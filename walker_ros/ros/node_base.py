@@ -78,9 +78,9 @@ class WalkerNode(SimTimeNode):
 
     PARAMS: tuple[ParamSpec, ...] = ()
     DIAGNOSTICS_PERIOD_S = 1.0
-    #: Core modules with compiled code (or data computed once) this node runs: each one's
-    #: ``prepare()`` loads it at start (imported only then: the recorder and the estimator do not
-    #: need numba).
+    #: Core modules with compiled code, data computed once, or a slow import (scipy.optimize) this
+    #: node runs: each one's ``prepare()`` loads it at start (imported only then: the recorder and
+    #: the estimator need neither numba nor scipy.optimize).
     COMPILED: tuple[str, ...] = ()
 
     #: None: ``use_sim_time`` false, the node's clock is sim time that it sets itself

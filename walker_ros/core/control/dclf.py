@@ -29,7 +29,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import brentq, minimize_scalar
 
 from walker_ros.core.declared import check_fields, declaration, declared
 from walker_ros.core.gait.step_map import (
@@ -41,6 +40,19 @@ from walker_ros.core.gait.step_map import (
     speed_after_strike_for,
     speed_to_clear_vertical,
 )
+
+
+def _optimize():
+    """scipy.optimize, imported where the law is solved: importing it costs ~0.35 s, which every
+    process that only reads ``DclfParams`` (each node, the launcher) paid at start (#20)."""
+    import scipy.optimize
+
+    return scipy.optimize
+
+
+def prepare() -> None:
+    """Import the solver now, so that a node's first step command does not pay for it."""
+    _optimize()
 
 
 @dataclass(frozen=True)
@@ -210,7 +222,7 @@ def step_angle_roots(td: float, target: float, slope: float, p: DclfParams) -> l
         if a0 <= 0.0 and a1 <= 0.0:
             continue
         if a0 <= 0.0 or a1 <= 0.0:  # the edge of eq. 16's region: cut the cell there
-            xb = brentq(a_sq, x0, x1, xtol=1e-15, rtol=1e-15, maxiter=200)
+            xb = _optimize().brentq(a_sq, x0, x1, xtol=1e-15, rtol=1e-15, maxiter=200)
             vb = _gap(td, xb, slope, t2)
             cells.append(
                 (xb, vb, x1, (g1, a1), depth) if a1 > 0.0 else (x0, (g0, a0), xb, vb, depth)
@@ -224,7 +236,7 @@ def step_angle_roots(td: float, target: float, slope: float, p: DclfParams) -> l
         if g0 == 0.0:
             roots.append(x0)
         elif g0 * g1 < 0.0:
-            roots.append(brentq(gap, x0, x1, xtol=1e-15, rtol=1e-15, maxiter=200))
+            roots.append(_optimize().brentq(gap, x0, x1, xtol=1e-15, rtol=1e-15, maxiter=200))
         elif depth < 60 and _may_dip(abs(g0), abs(g1), 0.5 * curv * (x1 - x0) ** 2):
             xm = 0.5 * (x0 + x1)
             vm = _gap(td, xm, slope, t2)
@@ -262,7 +274,7 @@ def _step_length_command(
     _, x_best = min(finite)
     i = grid.index(x_best)
     lo, hi = grid[max(i - 1, 0)], grid[min(i + 1, n - 1)]
-    res = minimize_scalar(
+    res = _optimize().minimize_scalar(
         lambda x: abs(f(x)) if not math.isnan(f(x)) else 1e9,
         bounds=(lo, hi),
         method="bounded",

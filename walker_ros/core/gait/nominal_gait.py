@@ -12,8 +12,6 @@ import math
 from dataclasses import dataclass
 from functools import lru_cache
 
-from scipy.optimize import brentq
-
 from walker_ros.core.gait.step_map import push_off_for, time_mid_to_strike, time_strike_to_mid
 
 HUMAN_SPEED_M_S = 1.30
@@ -55,6 +53,14 @@ def nominal_gait(slope_rad: float, speed_m_s: float = HUMAN_SPEED_M_S) -> Nomina
     lo, hi = -1.5, -1e-3
     while math.isnan(period_error(hi)) and hi > lo:
         hi *= 2.0
+    from scipy.optimize import brentq  # here: ~0.35 s to import, and few processes need it
+
     theta_dot = brentq(period_error, lo, hi, xtol=1e-15, rtol=1e-14)
     push = push_off_for(theta_dot, phi, theta_dot, slope_rad)
     return NominalGait(slope_rad, v, sl, period, phi, theta_dot, push)
+
+
+def prepare() -> None:
+    """Import the solver now, so that a node's first reference on a new slope does not pay for
+    it (``nominal_gait`` imports it where it is used)."""
+    from scipy.optimize import brentq  # noqa: F401

@@ -40,6 +40,8 @@ class DclfControllerNode(WalkerNode):
     """DCLF controller node (see the module docstring)."""
 
     PARAMS = node_params.DCLF_CONTROLLER
+    #: the law's root solver (scipy.optimize) and the nominal gait it may look up
+    COMPILED = ("walker_ros.core.control.dclf", "walker_ros.core.gait.nominal_gait")
 
     def __init__(self, cli_args: list[str] | None = None) -> None:
         super().__init__("dclf_controller", cli_args=cli_args)

@@ -27,8 +27,13 @@ from walker_ros.ros.process import run_node
 class GaitSupervisorNode(WalkerNode):
     """Gait supervisor node (see the module docstring)."""
 
-    #: the kernel, and the continued long-gait branch the exact reference looks up
-    COMPILED = ("walker_ros.core.dynamics.kernel", "walker_ros.core.gait.poincare")
+    #: the kernel, the continued long-gait branch the exact reference looks up, and the nominal
+    #: gait's solver (flat and uphill references)
+    COMPILED = (
+        "walker_ros.core.dynamics.kernel",
+        "walker_ros.core.gait.poincare",
+        "walker_ros.core.gait.nominal_gait",
+    )
 
     PARAMS = node_params.GAIT_SUPERVISOR
 
