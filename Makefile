@@ -43,6 +43,7 @@ $(STAMP_BUILD): $(STAMP_VENV) $(MSG_SOURCES) $(PKG_SOURCES)
 	$(ENV) python -m walker_ros.core.dynamics.kernel  # compile the numba kernels into their cache
 	$(ENV) python -m walker_ros.core.control.swing_control
 	$(ENV) python -m walker_ros.core.control.stance_filter
+	$(ENV) python -m walker_ros.core.gait.poincare  # the supervisor's branch, continued once
 	@touch $@
 
 demo: setup

@@ -28,6 +28,7 @@ from itertools import pairwise
 
 import numpy as np
 
+from walker_ros.core.gait import branch_cache
 from walker_ros.core.gait.continuation import (
     Continuation,
     ContinuationError,
@@ -263,11 +264,14 @@ class _Branch:
     """A continued branch: a downward and an upward sweep from its first point (period one), or
     one sweep away from the flip it is born at (period doubled)."""
 
-    def __init__(self, gait: str) -> None:
+    def __init__(self, gait: str, sweeps: list[_Sweep] | None = None) -> None:
         self.gait = gait
         self.sweeps: list[_Sweep] = []
         self.born: Point | None = None  # the flip point of the parent (period doubled)
-        if gait in PERIOD_ONE:
+        if sweeps is not None:  # read back (``branch_cache``): nothing to compute
+            self.sweeps = sweeps
+            self.strides = sweeps[0].strides
+        elif gait in PERIOD_ONE:
             self.strides = 1
             cont = _continuation(1, SLOPE_MIN_RAD, math.inf)
             theta, theta_dot = GARCIA_1998[gait]
@@ -342,11 +346,71 @@ def _switch(strides: int, flip: Point) -> Point:
     raise NoGait(f"no period-{strides} branch could be started at the flip")
 
 
-@cache
+#: the branches this process has continued (each is extended on demand and never changes)
+_BRANCHES: dict[str, _Branch] = {}
+
+
 def _branch(gait: str) -> _Branch:
     if gait not in GAITS:
         raise ValueError(f"gait must be one of {GAITS}, got {gait!r}")
-    return _Branch(gait)
+    b = _BRANCHES.get(gait)
+    if b is None:
+        b = _BRANCHES[gait] = _Branch(gait)
+    return b
+
+
+def _points_arrays(prefix: str, points: list[Point]) -> dict[str, np.ndarray]:
+    return {
+        f"{prefix}u": np.array([p.u for p in points], dtype=float),
+        f"{prefix}jac": np.array([p.jac for p in points], dtype=float),
+        f"{prefix}tangent": np.array([p.tangent for p in points], dtype=float),
+    }
+
+
+def _branch_arrays(b: _Branch) -> dict[str, np.ndarray]:
+    """A period-one branch as arrays for ``branch_cache`` (its sweeps' points and events)."""
+    out: dict[str, np.ndarray] = {"sweeps": np.array(len(b.sweeps))}
+    for i, sw in enumerate(b.sweeps):
+        pre = f"s{i}_"
+        out[f"{pre}meta"] = np.array([sw.strides, sw.direction, sw.cap], dtype=float)
+        out[f"{pre}end"] = np.array(sw.end)
+        out.update(_points_arrays(pre, sw.points))
+        out[f"{pre}ev_kind"] = np.array([e.kind for e in sw.events], dtype=str)
+        out[f"{pre}ev_index"] = np.array([e.index for e in sw.events], dtype=np.int64)
+        out.update(_points_arrays(f"{pre}ev_", [e.point for e in sw.events]))
+    return out
+
+
+def _points_from(a: dict[str, np.ndarray], prefix: str, n: int) -> list[Point]:
+    u, jac, tan = (a[f"{prefix}{k}"] for k in ("u", "jac", "tangent"))
+    if n and not (
+        u.shape == (n, 3) and tan.shape == (n, 3) and jac.ndim == 3 and jac.shape[0] == n
+    ):
+        raise ValueError("branch cache: points of the wrong shape")
+    if n and not (np.isfinite(u).all() and np.isfinite(tan).all() and np.isfinite(jac).all()):
+        raise ValueError("branch cache: points that are not finite")
+    return [Point(u[i].copy(), jac[i].copy(), tan[i].copy()) for i in range(n)]
+
+
+def _branch_from_arrays(gait: str, a: dict[str, np.ndarray]) -> _Branch:
+    """The inverse of ``_branch_arrays``; ``ValueError`` (or ``KeyError``) if the arrays are not
+    a branch's."""
+    sweeps = []
+    for i in range(int(a["sweeps"])):
+        pre = f"s{i}_"
+        strides, direction, cap = (float(v) for v in a[f"{pre}meta"])
+        sw = _Sweep(int(strides), Point(*(np.zeros(1),) * 3), int(direction), cap)
+        sw.points = _points_from(a, pre, len(a[f"{pre}u"]))
+        kinds, index = a[f"{pre}ev_kind"], a[f"{pre}ev_index"]
+        pts = _points_from(a, f"{pre}ev_", len(kinds))
+        if not sw.points or len(index) != len(kinds) or strides != 1 or direction not in (-1, 1):
+            raise ValueError("branch cache: not a period-one branch")
+        sw.events = [Event(str(k), p, int(j)) for k, p, j in zip(kinds, pts, index, strict=True)]
+        sw.end = str(a[f"{pre}end"])
+        sweeps.append(sw)
+    if len(sweeps) != 2:
+        raise ValueError("branch cache: a period-one branch has two sweeps")
+    return _Branch(gait, sweeps)
 
 
 def _hermite(a: Point, b: Point, slope_rad: float) -> np.ndarray:
@@ -650,8 +714,33 @@ PREPARED_SLOPES_RAD = (SLOPE_MIN_RAD, 0.05)
 
 
 def prepare() -> None:
-    """Continue the long branch over ``PREPARED_SLOPES_RAD`` now (about 0.5 s), so that a node's
-    first look-ups cost one refinement each (a few ms); other slopes extend it on demand."""
+    """Continue the long branch over ``PREPARED_SLOPES_RAD`` now (about 1.5 s; read back from
+    ``branch_cache`` in milliseconds where an earlier process of the same code stored it), so
+    that a node's first look-ups cost one refinement each (a few ms); other slopes extend it on
+    demand."""
+    stored = None
+    if "long" not in _BRANCHES:
+        arrays = branch_cache.load("long")
+        if arrays is not None:
+            try:
+                stored = _BRANCHES["long"] = _branch_from_arrays("long", arrays)
+            except (ValueError, KeyError, TypeError):
+                stored = None
     branch = _branch("long")
+    reach = [sw.reach for sw in branch.sweeps]
     for slope in PREPARED_SLOPES_RAD:
         branch.covers(slope)
+    if stored is None or [sw.reach for sw in branch.sweeps] != reach:
+        branch_cache.save("long", _branch_arrays(branch))
+
+
+if __name__ == "__main__":  # python -m walker_ros.core.gait.poincare: store the prepared branch
+    import time
+
+    t0 = time.perf_counter()
+    prepare()
+    where = branch_cache.path_for("long")
+    print(
+        f"walker_ros: the long passive-gait branch prepared ({time.perf_counter() - t0:.1f} s"
+        f"{', stored in ' + str(where) if where is not None and where.is_file() else ''})"
+    )
