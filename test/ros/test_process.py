@@ -44,6 +44,8 @@ class Hang(WalkerNode):
     def destroy_node(self):
         if "{where}" in ("teardown", "teardown_after_run_end"):
             stuck_in_c()
+        if "{where}" == "teardown_holding_the_gil":
+            ctypes.PyDLL(None).sleep(60)  # a C call that keeps the GIL: no Python thread runs
         super().destroy_node()
 
     def on_shutdown(self):
@@ -100,6 +102,20 @@ def test_a_node_whose_work_is_done_but_teardown_hangs_ends_with_its_own_status(t
     assert code == exit_codes.OK, out
     assert "its work was done" in out and "destroy_node" in out
     assert took < 10, took
+
+
+def test_a_teardown_that_holds_the_gil_is_ended_by_faulthandler_with_the_stacks(tmp_path):
+    """The stop watch is a Python thread: a C call that keeps the GIL (a middleware teardown
+    waiting on a thread that waits for the GIL) stops it too. faulthandler's C thread ends such
+    a process after the watch's deadline, with every thread's stack and status 1 (CRASH), long
+    before a launcher's SIGKILL."""
+    from walker_ros.ros.process import GIL_HUNG_EXTRA_S, TEARDOWN_GRACE_S
+
+    code, out, took = _run_and_signal(tmp_path, "teardown_holding_the_gil", signal.SIGTERM)
+    assert code == exit_codes.CRASH, out
+    assert "Timeout" in out and "destroy_node" in out, out  # faulthandler's dump, with where
+    assert "did not end after" not in out  # the Python watch could not run
+    assert TEARDOWN_GRACE_S + GIL_HUNG_EXTRA_S - 0.5 < took < 15, took
 
 
 def test_a_node_that_ended_by_itself_and_hangs_in_teardown_ends_with_its_status_unsignalled(

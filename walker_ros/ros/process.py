@@ -166,6 +166,10 @@ def _combined(codes: list[int], nodes: list[tuple[WalkerNode, str]]) -> int:
 STOP_GRACE_S = 5.0
 #: seconds the process may take to end once its work is done (on_shutdown ran)
 TEARDOWN_GRACE_S = 2.0
+#: seconds after the stop watch's own deadline at which faulthandler's C thread prints every
+#: thread's stack and ends the process with status 1 (CRASH): for a hang in which the stop watch
+#: itself cannot run (a C call that holds the GIL, the interpreter's finalisation)
+GIL_HUNG_EXTRA_S = 2.0
 #: what ``_StopSignals.work_done`` writes to the wake-up socket (signal numbers start at 1)
 WORK_DONE_BYTE = b"\x00"
 
@@ -184,6 +188,11 @@ class _StopSignals:
     middleware's teardown or the interpreter's exit hangs), the thread prints every thread's stack
     and ends the process with ``os._exit``: with ``exit_codes.STOP_HUNG`` in the first case, the
     node's own status in the second. A second signal ends the process at once the same way.
+    The watch is a Python thread: it cannot run while another thread holds the GIL in a C call
+    that never returns (a middleware teardown that waits on a thread that waits for the GIL).
+    So each deadline is also given to ``faulthandler.dump_traceback_later``, whose C thread needs
+    no GIL, ``GIL_HUNG_EXTRA_S`` later: it prints the stacks and ends the process with status 1
+    (the CI at 2d46643 saw such a node hang until the launcher's SIGKILL, without a word).
 
     The teardown's grace holds also for a node that ended by itself (the run's end, its
     launcher gone) and got no signal: ``work_done`` wakes the thread with a 0 byte (no signal has
@@ -203,6 +212,8 @@ class _StopSignals:
         import socket
 
         def on_signal(signum, _frame) -> None:
+            if self.signum is None and self.code is None:
+                self._backstop(self.grace_s)
             self.signum = signum
 
         signal.signal(signal.SIGINT, on_signal)  # raises ValueError off the main thread
@@ -220,6 +231,7 @@ class _StopSignals:
         with status 143); the watch thread still ends a teardown that hangs."""
         self.code = code
         self._done_at = time.monotonic()
+        self._backstop(TEARDOWN_GRACE_S)
         if threading.current_thread() is threading.main_thread():
             signal.signal(signal.SIGINT, signal.SIG_IGN)
             signal.signal(signal.SIGTERM, signal.SIG_IGN)
@@ -231,6 +243,20 @@ class _StopSignals:
 
     def ended(self) -> None:
         self._ended.set()
+
+    @staticmethod
+    def _backstop(deadline_s: float) -> None:
+        """faulthandler's GIL-free end of the process, ``GIL_HUNG_EXTRA_S`` after the stop
+        watch's ``deadline_s`` (it replaces an earlier one; the interpreter cancels it when the
+        process ends normally)."""
+        import faulthandler
+
+        try:
+            faulthandler.dump_traceback_later(
+                deadline_s + GIL_HUNG_EXTRA_S, exit=True, file=sys.__stderr__ or sys.stderr
+            )
+        except (AttributeError, ValueError, OSError, RuntimeError):
+            pass  # no stderr with a file descriptor: the stop watch alone
 
     def _watch(self, rfd) -> None:
         """Sleep until a signal or the end of the node's work, then until its grace is over."""
@@ -276,6 +302,7 @@ class _StopSignals:
             file=sys.stderr,
             flush=True,
         )
+        faulthandler.cancel_dump_traceback_later()
         faulthandler.dump_traceback(file=sys.stderr, all_threads=True)
         sys.stdout.flush()
         os._exit(self.code if self.code is not None else exit_codes.STOP_HUNG)
