@@ -51,6 +51,8 @@ class Hang(WalkerNode):
     def on_shutdown(self):
         if "{where}" == "on_shutdown":
             stuck_in_c()
+        if "{where}" == "on_shutdown_holding_the_gil":
+            ctypes.PyDLL(None).sleep(60)
 
 
 
@@ -116,6 +118,17 @@ def test_a_teardown_that_holds_the_gil_is_ended_by_faulthandler_with_the_stacks(
     assert "Timeout" in out and "destroy_node" in out, out  # faulthandler's dump, with where
     assert "did not end after" not in out  # the Python watch could not run
     assert TEARDOWN_GRACE_S + GIL_HUNG_EXTRA_S - 0.5 < took < 15, took
+
+
+def test_a_hang_holding_the_gil_after_a_signal_is_ended_by_faulthandler(tmp_path):
+    """The signal's deadline (the node's grace, 1 s here) is set as the signal is seen, before
+    on_shutdown hangs holding the GIL: faulthandler ends it GIL_HUNG_EXTRA_S after that."""
+    from walker_ros.ros.process import GIL_HUNG_EXTRA_S
+
+    code, out, took = _run_and_signal(tmp_path, "on_shutdown_holding_the_gil", signal.SIGTERM)
+    assert code == exit_codes.CRASH, out
+    assert "Timeout" in out and "on_shutdown" in out, out
+    assert 1.0 + GIL_HUNG_EXTRA_S - 0.5 < took < 15, took
 
 
 def test_a_node_that_ended_by_itself_and_hangs_in_teardown_ends_with_its_status_unsignalled(

@@ -192,7 +192,10 @@ class _StopSignals:
     that never returns (a middleware teardown that waits on a thread that waits for the GIL).
     So each deadline is also given to ``faulthandler.dump_traceback_later``, whose C thread needs
     no GIL, ``GIL_HUNG_EXTRA_S`` later: it prints the stacks and ends the process with status 1
-    (the CI at 2d46643 saw such a node hang until the launcher's SIGKILL, without a word).
+    (the CI at 2d46643 saw such a node hang until the launcher's SIGKILL, without a word). The
+    teardown's deadline is set before the teardown starts; a signal's is set by the handler or
+    the watch, whichever runs first - so a hang that already holds the GIL when the signal
+    arrives, before any Python code has seen it, is still left to the launcher's SIGKILL.
 
     The teardown's grace holds also for a node that ended by itself (the run's end, its
     launcher gone) and got no signal: ``work_done`` wakes the thread with a 0 byte (no signal has
@@ -207,13 +210,13 @@ class _StopSignals:
         self._ended = threading.Event()
         self._done_at: float | None = None
         self._sockets: tuple | None = None  # the wake-up socket pair, once installed
+        self._signal_armed = False  # the faulthandler backstop set for the first signal
 
     def install(self) -> None:
         import socket
 
         def on_signal(signum, _frame) -> None:
-            if self.signum is None and self.code is None:
-                self._backstop(self.grace_s)
+            self._arm_for_signal()
             self.signum = signum
 
         signal.signal(signal.SIGINT, on_signal)  # raises ValueError off the main thread
@@ -243,6 +246,13 @@ class _StopSignals:
 
     def ended(self) -> None:
         self._ended.set()
+
+    def _arm_for_signal(self) -> None:
+        """The backstop for the first signal (the handler or the watch, whichever runs first;
+        not once the work is done: the teardown's deadline holds then)."""
+        if not self._signal_armed and self.code is None:
+            self._signal_armed = True
+            self._backstop(self.grace_s)
 
     @staticmethod
     def _backstop(deadline_s: float) -> None:
@@ -284,6 +294,7 @@ class _StopSignals:
             if signal_at is not None:
                 break  # a second signal
             signal_at = time.monotonic()
+            self._arm_for_signal()  # the main thread may be in a C call: its handler waits
             if self.signum is None:
                 self.signum = got[0]
         self._force()  # unless the process ended first (this thread is a daemon)
@@ -292,6 +303,7 @@ class _StopSignals:
         import faulthandler
         import os
 
+        faulthandler.cancel_dump_traceback_later()  # this end, with its own status, first
         work = "its work was done" if self.code is not None else "its work was not done"
         if self._ended.is_set():
             work += ", run_node had returned"
@@ -302,7 +314,6 @@ class _StopSignals:
             file=sys.stderr,
             flush=True,
         )
-        faulthandler.cancel_dump_traceback_later()
         faulthandler.dump_traceback(file=sys.stderr, all_threads=True)
         sys.stdout.flush()
         os._exit(self.code if self.code is not None else exit_codes.STOP_HUNG)

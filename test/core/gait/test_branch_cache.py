@@ -16,36 +16,37 @@ import pytest
 from walker_ros.core.gait import branch_cache, poincare
 
 LOOKUPS = (
-    "import sys, time\n"
+    "import sys\n"
     "from walker_ros.core.gait import poincare as P\n"
-    "t = time.perf_counter()\n"
     "for s in sys.argv[1:]:\n"
     "    P.prepare() if s == 'prepare' else P.passive_gait(float(s))\n"
-    "took = time.perf_counter() - t\n"
-    "g = [P.passive_gait(s) for s in (1e-4, 0.0031, 0.009, 0.0237, 0.0456)]\n"
-    "print(repr([(x.theta, x.theta_dot_mid, x.phi_dot) for x in g]))\n"
-    "print(took, file=sys.stderr)\n"
+    # within the prepared range, beyond it (the branch read back is extended), and the period-2
+    # gait, which is born at the flip the long branch's events hold
+    "g = [P.passive_gait(s) for s in (1e-4, 0.0031, 0.009, 0.0237, 0.0456, 0.08, 0.2)]\n"
+    "p2 = P.periodic_gait(0.017)\n"
+    "print(repr([(x.theta, x.theta_dot_mid, x.phi_dot) for x in g] + [p2.theta, p2.theta_dot]))\n"
+    "print(P.prepared_from, file=sys.stderr)\n"
 )
 
 
-def _run(cache: str | Path, *order: str) -> tuple[str, float]:
+def _run(cache: str | Path, *order: str) -> tuple[str, str]:
+    """The look-ups of a fresh process and where its ``prepare`` took the branch from."""
     env = dict(os.environ, **{branch_cache.ENV: str(cache)})
     out = subprocess.run(
         [sys.executable, "-c", LOOKUPS, *order], capture_output=True, text=True, check=True, env=env
     )
-    return out.stdout, float(out.stderr.strip().splitlines()[-1])
+    return out.stdout, out.stderr.strip().splitlines()[-1]
 
 
 def test_a_stored_branch_gives_the_computed_lookups_bit_for_bit(tmp_path):
     computed, _ = _run("0", "prepare")  # no cache at all
     on_demand, _ = _run("0", "0.05", "0.0009")
-    first, t_first = _run(tmp_path, "prepare")  # computes and stores
+    first, where_first = _run(tmp_path, "prepare")  # computes and stores
     files = list(tmp_path.glob("branch-long-*.npz"))
     assert len(files) == 1
-    again, t_again = _run(tmp_path, "prepare")  # reads back
+    again, where_again = _run(tmp_path, "prepare")  # reads back
+    assert (where_first, where_again) == ("computed", "cache")
     assert computed == on_demand == first == again
-    # the point of the cache: reading it back is much cheaper than continuing the branch
-    assert t_again < 0.25 * t_first, (t_first, t_again)
 
 
 @pytest.fixture(scope="module")
@@ -89,12 +90,18 @@ def test_a_damaged_file_is_ignored_and_replaced(tmp_path, monkeypatch, damage, s
             a["s0_u"] = a["s0_u"][:, :2]
         else:
             a["s1_tangent"][3, 1] = np.nan
-        with open(path, "wb") as f:
-            np.savez(f, **a)
+        with open(path, "wb") as f:  # with this key inside: the arrays themselves are refused
+            np.savez(f, **a, _key=np.array(branch_cache.source_key()))
+        assert branch_cache.load("long") is not None
     monkeypatch.setattr(poincare, "_BRANCHES", {})
+    poincare.passive_gait.cache_clear()  # the look-ups below come from the new branch
     poincare.prepare()
-    assert poincare._BRANCHES["long"] is not good  # computed again
+    assert poincare._BRANCHES["long"] is not good and poincare.prepared_from == "computed"
     assert [poincare.passive_gait(s).theta_dot_mid for s in (0.0031, 0.0237)] == want
+    again_arrays = poincare._branch_arrays(poincare._BRANCHES["long"])
+    assert set(again_arrays) == set(stored_arrays)
+    for k, v in stored_arrays.items():  # the branch computed again is the stored one, bit for bit
+        assert np.array_equal(again_arrays[k], v), k
     # ... and the file holds the branch again
     again = branch_cache.load("long")
     assert again is not None
@@ -149,8 +156,36 @@ def test_no_cache_is_written_when_it_is_off_or_the_directory_is_not_writable(tmp
     assert blocker.read_bytes() == b"not a directory"
 
 
-def test_the_key_changes_with_the_compiler_and_the_cpu(monkeypatch):
+def test_the_key_holds_the_compiler_the_cpu_and_their_environment(monkeypatch):
+    from walker_ros.core.dynamics import jit
+
+    parts = branch_cache._compiler()
+    if jit.AVAILABLE:
+        import llvmlite.binding as ll
+        import numba
+
+        assert parts[0] == numba.__version__ and ll.get_host_cpu_name() in parts[2]
     core = Path(poincare.__file__).resolve().parent.parent
     here = branch_cache.key_of(core)
-    monkeypatch.setattr(branch_cache, "_compiler", lambda: ("0.0.0", "0.0.0", "another cpu"))
+    monkeypatch.setenv("NUMBA_DISABLE_JIT", "1")  # interpreted kernels: another key
     assert branch_cache.key_of(core) != here
+    monkeypatch.delenv("NUMBA_DISABLE_JIT")
+    assert branch_cache.key_of(core) == here
+
+
+def test_a_file_renamed_to_the_current_key_or_a_bare_array_is_not_read(tmp_path, monkeypatch):
+    monkeypatch.setenv(branch_cache.ENV, str(tmp_path))
+    path = branch_cache.path_for("long")
+    assert path is not None
+    with open(path, "wb") as f:  # arrays of the right shape, without this key inside
+        np.savez(f, sweeps=np.array(2))
+    assert branch_cache.load("long") is None
+    with open(path, "wb") as f:
+        np.save(f, np.zeros(3))  # a .npy, not an archive
+    assert branch_cache.load("long") is None
+
+
+def test_no_key_and_no_cache_without_sources(tmp_path):
+    (tmp_path / "dynamics").mkdir()
+    (tmp_path / "gait").mkdir()
+    assert branch_cache.key_of(tmp_path) is None

@@ -383,9 +383,7 @@ def _branch_arrays(b: _Branch) -> dict[str, np.ndarray]:
 
 def _points_from(a: dict[str, np.ndarray], prefix: str, n: int) -> list[Point]:
     u, jac, tan = (a[f"{prefix}{k}"] for k in ("u", "jac", "tangent"))
-    if n and not (
-        u.shape == (n, 3) and tan.shape == (n, 3) and jac.ndim == 3 and jac.shape[0] == n
-    ):
+    if n and not (u.shape == (n, 3) and tan.shape == (n, 3) and jac.shape == (n, 2, 3)):
         raise ValueError("branch cache: points of the wrong shape")
     if n and not (np.isfinite(u).all() and np.isfinite(tan).all() and np.isfinite(jac).all()):
         raise ValueError("branch cache: points that are not finite")
@@ -405,6 +403,8 @@ def _branch_from_arrays(gait: str, a: dict[str, np.ndarray]) -> _Branch:
         pts = _points_from(a, f"{pre}ev_", len(kinds))
         if not sw.points or len(index) != len(kinds) or strides != 1 or direction not in (-1, 1):
             raise ValueError("branch cache: not a period-one branch")
+        if len(index) and not (0 <= index.min() and index.max() < len(sw.points)):
+            raise ValueError("branch cache: an event index outside its sweep")
         sw.events = [Event(str(k), p, int(j)) for k, p, j in zip(kinds, pts, index, strict=True)]
         sw.end = str(a[f"{pre}end"])
         sweeps.append(sw)
@@ -711,6 +711,8 @@ def gait_table(
 
 #: Slopes the stack's scenarios walk on: ``prepare`` continues the long branch over them.
 PREPARED_SLOPES_RAD = (SLOPE_MIN_RAD, 0.05)
+#: where this process's first ``prepare`` took the long branch from: "cache" or "computed"
+prepared_from: str | None = None
 
 
 def prepare() -> None:
@@ -718,14 +720,16 @@ def prepare() -> None:
     ``branch_cache`` in milliseconds where an earlier process of the same code stored it), so
     that a node's first look-ups cost one refinement each (a few ms); other slopes extend it on
     demand."""
+    global prepared_from
     stored = None
     if "long" not in _BRANCHES:
         arrays = branch_cache.load("long")
         if arrays is not None:
             try:
                 stored = _BRANCHES["long"] = _branch_from_arrays("long", arrays)
-            except (ValueError, KeyError, TypeError):
+            except (ValueError, KeyError, TypeError, IndexError):
                 stored = None
+        prepared_from = "cache" if stored is not None else "computed"
     branch = _branch("long")
     reach = [sw.reach for sw in branch.sweeps]
     for slope in PREPARED_SLOPES_RAD:

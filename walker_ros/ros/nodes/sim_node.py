@@ -136,6 +136,13 @@ class SimNode(WalkerNode):
             time.monotonic,
             self.counters,
         )
+        if p["on_fall"] == "reset":
+            # a reset starts again in the gait of its step's slope (initial_state): the passive
+            # branch and the nominal gait's solver loaded now, not at the fall (a realtime tick)
+            from walker_ros.core.gait import nominal_gait, poincare
+
+            poincare.prepare()
+            nominal_gait.prepare()
         self.feet = FootTrack()
         self.pending_js: bytes | None = None  # the joint state whose torque is awaited
         self.marker_every = (
