@@ -106,29 +106,55 @@ def test_a_node_whose_work_is_done_but_teardown_hangs_ends_with_its_own_status(t
     assert took < 10, took
 
 
-def test_a_teardown_that_holds_the_gil_is_ended_by_faulthandler_with_the_stacks(tmp_path):
-    """The stop watch is a Python thread: a C call that keeps the GIL (a middleware teardown
-    waiting on a thread that waits for the GIL) stops it too. faulthandler's C thread ends such
-    a process after the watch's deadline, with every thread's stack and status 1 (CRASH), long
-    before a launcher's SIGKILL."""
+def test_a_teardown_that_holds_the_gil_ends_with_the_nodes_status_and_the_stacks(tmp_path):
+    """The stop watch is a Python thread: a C call that keeps the GIL (rclpy's destroy_node at
+    6488af3) stops it too. After the watch's deadline faulthandler's C thread prints every
+    thread's stack, and the exit timer's ends the process with the node's own status (its work
+    was done), long before a launcher's SIGKILL."""
     from walker_ros.ros.process import GIL_HUNG_EXTRA_S, TEARDOWN_GRACE_S
 
     code, out, took = _run_and_signal(tmp_path, "teardown_holding_the_gil", signal.SIGTERM)
-    assert code == exit_codes.CRASH, out
+    assert code == exit_codes.OK, out
     assert "Timeout" in out and "destroy_node" in out, out  # faulthandler's dump, with where
     assert "did not end after" not in out  # the Python watch could not run
-    assert TEARDOWN_GRACE_S + GIL_HUNG_EXTRA_S - 0.5 < took < 15, took
+    assert TEARDOWN_GRACE_S + GIL_HUNG_EXTRA_S < took < 15, took
 
 
-def test_a_hang_holding_the_gil_after_a_signal_is_ended_by_faulthandler(tmp_path):
+def test_a_hang_holding_the_gil_before_the_work_is_done_ends_with_stop_hung(tmp_path):
     """The signal's deadline (the node's grace, 1 s here) is set as the signal is seen, before
-    on_shutdown hangs holding the GIL: faulthandler ends it GIL_HUNG_EXTRA_S after that."""
+    on_shutdown hangs holding the GIL: the stacks, then STOP_HUNG, GIL_HUNG_EXTRA_S after it."""
     from walker_ros.ros.process import GIL_HUNG_EXTRA_S
 
     code, out, took = _run_and_signal(tmp_path, "on_shutdown_holding_the_gil", signal.SIGTERM)
-    assert code == exit_codes.CRASH, out
+    assert code == exit_codes.STOP_HUNG, out
     assert "Timeout" in out and "on_shutdown" in out, out
-    assert 1.0 + GIL_HUNG_EXTRA_S - 0.5 < took < 15, took
+    assert 1.0 + GIL_HUNG_EXTRA_S < took < 15, took
+
+
+def test_the_exit_timer_ends_a_process_holding_the_gil_with_the_status_it_was_given():
+    code = (
+        "import ctypes\n"
+        "from walker_ros.ros.exit_timer import ExitTimer\n"
+        "t = ExitTimer()\n"
+        "assert t.available\n"
+        "t.arm(3, 5.0)\n"
+        "t.arm(7, 0.3)\n"  # replaces the first
+        "ctypes.PyDLL(None).sleep(30)\n"  # keeps the GIL
+    )
+    t0 = time.monotonic()
+    res = subprocess.run([PYTHON, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=60)
+    assert res.returncode == 7, res.stderr
+    assert time.monotonic() - t0 < 10
+    disarmed = (
+        "import time\n"
+        "from walker_ros.ros.exit_timer import ExitTimer\n"
+        "t = ExitTimer()\n"
+        "t.arm(7, 0.2)\n"
+        "t.disarm()\n"
+        "time.sleep(1.0)\n"
+    )
+    res = subprocess.run([PYTHON, "-c", disarmed], cwd=ROOT, capture_output=True, text=True)
+    assert res.returncode == 0, res.stderr
 
 
 def test_a_node_that_ended_by_itself_and_hangs_in_teardown_ends_with_its_status_unsignalled(

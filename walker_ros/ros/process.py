@@ -21,6 +21,7 @@ from rclpy.signals import SignalHandlerOptions
 
 from walker_ros import exit_codes
 from walker_ros.ros import ownership
+from walker_ros.ros.exit_timer import ExitTimer
 from walker_ros.ros.node_base import EXIT_CONFIG, EXIT_OK, WalkerNode
 from walker_ros.ros.params import ConfigError, set_command_line
 
@@ -167,8 +168,9 @@ STOP_GRACE_S = 5.0
 #: seconds the process may take to end once its work is done (on_shutdown ran)
 TEARDOWN_GRACE_S = 2.0
 #: seconds after the stop watch's own deadline at which faulthandler's C thread prints every
-#: thread's stack and ends the process with status 1 (CRASH): for a hang in which the stop watch
-#: itself cannot run (a C call that holds the GIL, the interpreter's finalisation)
+#: thread's stack, and ``exit_timer`` ends the process with the status the watch would have
+#: given (half a second later): for a hang in which the stop watch itself cannot run (a C call
+#: that holds the GIL)
 GIL_HUNG_EXTRA_S = 2.0
 #: what ``_StopSignals.work_done`` writes to the wake-up socket (signal numbers start at 1)
 WORK_DONE_BYTE = b"\x00"
@@ -190,12 +192,15 @@ class _StopSignals:
     node's own status in the second. A second signal ends the process at once the same way.
     The watch is a Python thread: it cannot run while another thread holds the GIL in a C call
     that never returns (a middleware teardown that waits on a thread that waits for the GIL).
-    So each deadline is also given to ``faulthandler.dump_traceback_later``, whose C thread needs
-    no GIL, ``GIL_HUNG_EXTRA_S`` later: it prints the stacks and ends the process with status 1
-    (the CI at 2d46643 saw such a node hang until the launcher's SIGKILL, without a word). The
-    teardown's deadline is set before the teardown starts; a signal's is set by the handler or
-    the watch, whichever runs first - so a hang that already holds the GIL when the signal
-    arrives, before any Python code has seen it, is still left to the launcher's SIGKILL.
+    So each deadline is also given, ``GIL_HUNG_EXTRA_S`` later, to C threads that need no GIL:
+    ``faulthandler.dump_traceback_later`` prints the stacks, and ``exit_timer.ExitTimer`` ends the
+    process half a second after with the watch's status - ``STOP_HUNG``, or the node's own once
+    its work is done (where the exit timer is not available, faulthandler ends it with status
+    1). The CI at 2d46643 saw such a node hang until the launcher's SIGKILL, without a word; the
+    one at 6488af3 printed it: rclpy's ``destroy_node``, after the work was done. The teardown's
+    deadline is set before the teardown starts; a signal's is set by the handler or the watch,
+    whichever runs first - so a hang that already holds the GIL when the signal arrives, before
+    any Python code has seen it, is still left to the launcher's SIGKILL.
 
     The teardown's grace holds also for a node that ended by itself (the run's end, its
     launcher gone) and got no signal: ``work_done`` wakes the thread with a 0 byte (no signal has
@@ -210,7 +215,8 @@ class _StopSignals:
         self._ended = threading.Event()
         self._done_at: float | None = None
         self._sockets: tuple | None = None  # the wake-up socket pair, once installed
-        self._signal_armed = False  # the faulthandler backstop set for the first signal
+        self._signal_armed = False  # the GIL-free backstop set for the first signal
+        self._exit_timer = ExitTimer()
 
     def install(self) -> None:
         import socket
@@ -234,7 +240,7 @@ class _StopSignals:
         with status 143); the watch thread still ends a teardown that hangs."""
         self.code = code
         self._done_at = time.monotonic()
-        self._backstop(TEARDOWN_GRACE_S)
+        self._backstop(TEARDOWN_GRACE_S, code)
         if threading.current_thread() is threading.main_thread():
             signal.signal(signal.SIGINT, signal.SIG_IGN)
             signal.signal(signal.SIGTERM, signal.SIG_IGN)
@@ -252,21 +258,22 @@ class _StopSignals:
         not once the work is done: the teardown's deadline holds then)."""
         if not self._signal_armed and self.code is None:
             self._signal_armed = True
-            self._backstop(self.grace_s)
+            self._backstop(self.grace_s, exit_codes.STOP_HUNG)
 
-    @staticmethod
-    def _backstop(deadline_s: float) -> None:
-        """faulthandler's GIL-free end of the process, ``GIL_HUNG_EXTRA_S`` after the stop
-        watch's ``deadline_s`` (it replaces an earlier one; the interpreter cancels it when the
-        process ends normally)."""
+    def _backstop(self, deadline_s: float, status: int) -> None:
+        """The GIL-free end of the process, ``GIL_HUNG_EXTRA_S`` after the stop watch's
+        ``deadline_s``: the stacks printed, then ``status`` (each call replaces the previous one;
+        a process that ends first is not touched)."""
         import faulthandler
 
+        after = deadline_s + GIL_HUNG_EXTRA_S
+        timed = self._exit_timer.arm(status, after + 0.5)
         try:
             faulthandler.dump_traceback_later(
-                deadline_s + GIL_HUNG_EXTRA_S, exit=True, file=sys.__stderr__ or sys.stderr
+                after, exit=not timed, file=sys.__stderr__ or sys.stderr
             )
         except (AttributeError, ValueError, OSError, RuntimeError):
-            pass  # no stderr with a file descriptor: the stop watch alone
+            pass  # no stderr with a file descriptor: the exit timer (or the stop watch) alone
 
     def _watch(self, rfd) -> None:
         """Sleep until a signal or the end of the node's work, then until its grace is over."""
@@ -304,6 +311,7 @@ class _StopSignals:
         import os
 
         faulthandler.cancel_dump_traceback_later()  # this end, with its own status, first
+        self._exit_timer.disarm()
         work = "its work was done" if self.code is not None else "its work was not done"
         if self._ended.is_set():
             work += ", run_node had returned"
