@@ -9,14 +9,9 @@ import subprocess
 import pytest
 from conftest import PYTHON, ROOT
 
-NODES = [
-    "sim_node",
-    "slope_estimator_node",
-    "gait_supervisor_node",
-    "dclf_controller_node",
-    "swing_controller_node",
-    "recorder_node",
-]
+from walker_ros.cli.stack_params import STACK_NODES
+
+NODES = [n.executable for n in STACK_NODES]  # the launcher's one table (module = executable)
 
 
 def _imports_optimize(statement: str) -> bool:
