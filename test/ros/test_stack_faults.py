@@ -82,9 +82,10 @@ def _rss_kib(pid: int) -> int:
 LOAD_MINUTES = float(os.environ.get("WALKER_LOAD_SIM_MINUTES", "1"))
 
 
-def _passive_1khz(tmp_path, name: str, steps: int, launch, ros_graph):
+def _passive_1khz(tmp_path, name: str, steps: int, launch, ros_graph, extra: str = ""):
     """A passive walk at 1 kHz with the nodes it needs (recorder, estimator, supervisor, sim) and
-    every /diagnostics message collected: (bag, diagnostics list, processes by node)."""
+    every /diagnostics message collected: (bag, diagnostics list, processes by node). ``extra``:
+    more parameter lines (YAML, indented for ``ros__parameters``) for every node."""
     from diagnostic_msgs.msg import DiagnosticArray
 
     from walker_ros.ros import qos
@@ -94,7 +95,9 @@ def _passive_1khz(tmp_path, name: str, steps: int, launch, ros_graph):
     )
     bag = tmp_path / "bag"
     overlay = make_overlay(tmp_path, scn, bag)
-    (tmp_path / "rate.yaml").write_text("/**:\n  ros__parameters:\n    control_rate_hz: 1000.0\n")
+    (tmp_path / "rate.yaml").write_text(
+        "/**:\n  ros__parameters:\n    control_rate_hz: 1000.0\n" + extra
+    )
     diags: list = []
     ros_graph.node.create_subscription(
         DiagnosticArray, "/diagnostics", diags.append, qos.DIAGNOSTICS
@@ -732,7 +735,13 @@ def test_a_stalled_recorder_pauses_the_simulation_and_nothing_is_lost(tmp_path, 
     joint state and /clock the sim sent."""
     import time
 
-    bag, diags, procs = _passive_1khz(tmp_path, "walk", 40, launch, ros_graph)
+    # the sim walks on after max(recorder_timeout_s = 5 s, command_timeout_s) without the
+    # recorder's progress; a paused sim reports on its 4 s heartbeat, so two reports took up to
+    # 4-5 s each and the walk-on could come between them on a loaded machine (a CI failed so):
+    # with command_timeout_s = 120 s the pause outlasts any wait below
+    bag, diags, procs = _passive_1khz(
+        tmp_path, "walk", 40, launch, ros_graph, extra="    command_timeout_s: 120.0\n"
+    )
     _wait_sim_state(ros_graph, diags, lambda v: int(v["step"]) >= 2, 120, "walking")
     os.kill(procs["recorder"].pid, signal.SIGSTOP)
     try:
@@ -742,14 +751,19 @@ def test_a_stalled_recorder_pauses_the_simulation_and_nothing_is_lost(tmp_path, 
             return diagnostics_values(diags, "/walker/sim")
 
         n = len(sim_reports())
-        ros_graph.spin_until(lambda: len(sim_reports()) > n, 5, "a sim report")
-        first = sim_reports()[-1]
-        ros_graph.spin_until(lambda: len(sim_reports()) > n + 1, 5, "the next sim report")
-        second = sim_reports()[-1]
+
+        def paused() -> bool:  # two reports after the stop at one tick (a report sent before
+            # the pause may still arrive after the sleep, so not simply the next two)
+            since = sim_reports()[n:]
+            return len(since) >= 2 and since[-1]["tick"] == since[-2]["tick"]
+
+        ros_graph.spin_until(paused, 60, "two sim reports at one tick (the sim paused)")
+        first, second = sim_reports()[-2:]
     finally:
         os.kill(procs["recorder"].pid, signal.SIGCONT)
     assert first["tick"] == second["tick"], (first, second)  # paused, not walking on
     assert int(second["waits for the recorder"]) >= 1
+    assert int(second.get("recorder stalls", 0)) == 0, second  # paused, it did not walk on
     assert procs["sim"].proc.wait(300) == 0, procs["sim"].output()
     for name in ("slope_estimator", "gait_supervisor"):
         procs[name].stop()
