@@ -66,11 +66,13 @@ typecheck: setup
 layers: setup  # the import contracts in pyproject.toml (import-linter)
 	$(ENV) lint-imports --no-cache
 
-# The in-process tier on every core (pytest-xdist; each worker claims its own ROS domain in
-# test/conftest.py), then the process tier alone: its tests start whole stacks and time them.
+# Both tiers at once in one session (pytest-xdist; each worker claims its own ROS domain in
+# test/conftest.py, which groups the tests): the process tier in two halves, each in order on a
+# worker of its own, the in-process files on the other workers. The process tier waits on DDS,
+# sleeps and its children much of the time; the in-process tests fill the cores it leaves idle.
+UNIT_WORKERS ?= $(shell echo $$(( $$(nproc) + 2 )))
 unit: setup
-	$(ENV) python -m pytest -q -n auto --dist loadfile -m "not processes" test
-	$(ENV) python -m pytest -q -m processes test
+	$(ENV) python -m pytest -q -n $(UNIT_WORKERS) --dist loadgroup test
 
 test: lint typecheck layers unit
 

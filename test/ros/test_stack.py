@@ -1,8 +1,8 @@
 """The node stack over topics, in lockstep, recorded to a bag that rosbags opens.
 
-Runs scripts/walker_stack.sh (the five nodes and the recorder as separate processes) and checks
-the bag against walker_sim, against a second run, and against the DCLF law after a push sent
-with walker_push while the stack walks."""
+Runs the launcher (walker_stack: the five nodes and the recorder as separate processes) and
+checks the bag against walker_sim and against a second run. A push sent with walker_push while
+the stack walks, and the DCLF law's rate after it, are test_stack_inputs.py's."""
 
 from __future__ import annotations
 
@@ -12,7 +12,7 @@ import subprocess
 import time
 
 import pytest
-from conftest import PYTHON, ROOT
+from conftest import ROOT
 from stack_helpers import (
     diagnostics_values,
     metadata_counts,
@@ -143,55 +143,6 @@ def test_stack_gives_walker_sim_numbers_and_runs_repeat_exactly(two_runs, tmp_pa
         assert a == b, topic
     torques = [{m.tick: m.effort for m in r["/walker/hip_torque"] if m.swing_active} for r in runs]
     assert torques[0] == torques[1]
-
-
-def test_push_from_walker_push_is_rejected_at_the_dclf_rate(tmp_path, ros_graph):
-    from walker_msgs.msg import MidStance
-
-    from walker_ros.ros import qos
-
-    scn = write_scenario(
-        tmp_path / "walk.yaml",
-        "name: walk\nsteps: 34\nlambda: 0.4\nslope: 0.009\nreference: fixed\ncontrol: dclf\n",
-    )
-    seen: list[int] = []
-    ros_graph.node.create_subscription(
-        MidStance, "/walker/mid_stance", lambda m: seen.append(m.step), qos.EVENTS
-    )
-    bag = tmp_path / "bag"
-    # 1 kHz control: five times the ticks per step, so that the walk is slow enough for
-    # walker_push (a few seconds to start and match) to hit a step that has not passed yet.
-    rate = tmp_path / "rate.yaml"
-    rate.write_text("/**:\n  ros__parameters:\n    control_rate_hz: 1000.0\n")
-    proc = start_stack(bag, scn, extra_params=rate)
-    try:
-        ros_graph.spin_until(lambda: seen and max(seen) >= 1, 120, "the stack walking")
-        at = max(seen) + 12  # walker_push needs a few seconds to start and match
-        push = subprocess.run(
-            [PYTHON, "-m", "walker_ros.cli.push", "--impulse", "0.025", "--at-step", str(at)],
-            capture_output=True,
-            text=True,
-            cwd=ROOT,
-            timeout=60,
-        )
-        assert push.returncode == 0, push.stderr
-        out, _ = proc.communicate(timeout=240)
-    finally:
-        if proc.poll() is None:
-            proc.terminate()
-            proc.wait(30)
-    assert proc.returncode == 0, out
-    msgs = read_topics(bag)
-    mids = {m.step: m for m in msgs["/walker/mid_stance"]}
-    refs = {m.step: m.theta_dot_ref for m in msgs["/walker/gait_reference"]}
-    assert mids[at].impulse_applied == pytest.approx(0.025)
-    assert all(mids[k].impulse_applied == 0.0 for k in mids if k != at)
-    v = {k: (mids[k].theta_dot_true - refs[k]) ** 2 for k in refs}
-    assert v[at] > 1e-4  # the push moved the walker well off its gait
-    ratios = [v[k + 1] / v[k] for k in range(at, 34) if v[k] > 1e-14 and k + 1 in v]
-    assert len(ratios) >= 4
-    for r in ratios:
-        assert r == pytest.approx(0.6, abs=1e-6)
 
 
 @pytest.mark.parametrize(("exe", "arg", "name"), BAD_PARAMETERS)

@@ -87,6 +87,10 @@ def test_every_push_and_a_lambda_change_are_in_the_bag_and_the_analysis(tmp_path
     assert proc.returncode == 0, out
 
     msgs = read_topics(bag)
+    # the sim's own record of the push at a step: on that step's mid-stance message, no other
+    mids = {m.step: m for m in msgs["/walker/mid_stance"]}
+    assert mids[at].impulse_applied == pytest.approx(0.06)
+    assert all(m.impulse_applied == 0.0 for k, m in mids.items() if k < at)
     sent = msgs["/walker/disturbance"]
     assert sorted(m.impulse for m in sent) == [0.004, 0.01, 0.06, 5.0]  # every request
     outcomes = {}

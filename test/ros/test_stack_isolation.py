@@ -180,10 +180,11 @@ def test_walker_replay_of_another_bag_does_not_reach_a_running_stack(tmp_path):
     """Before: a replay in the default domain while a stack ran gave 20 fallbacks and every step
     differed from walker_sim. The stack runs in this session's domain (named: the environment's
     ROS_DOMAIN_ID), the replay is started the way the README shows it, in the same shell."""
+    from inproc_stack import record_bag
+
     (tmp_path / "old").mkdir()
     old_scn = write_scenario(tmp_path / "old.yaml", WALK.format(name="o", steps=20, slope=0.012))
-    old = _launch(tmp_path / "old" / "bag", old_scn, dict(os.environ))
-    assert _finish(old) and old.returncode == 0
+    record_bag(tmp_path / "old", old_scn)  # the bag to replay: a run recorded in this process
     (tmp_path / "new").mkdir()
     scn = write_scenario(tmp_path / "new.yaml", WALK.format(name="n", steps=20, slope=0.009))
     rate = tmp_path / "rate.yaml"
