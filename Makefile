@@ -66,13 +66,14 @@ typecheck: setup
 layers: setup  # the import contracts in pyproject.toml (import-linter)
 	$(ENV) lint-imports --no-cache
 
-# Both tiers at once in one session (pytest-xdist; each worker claims its own ROS domain in
-# test/conftest.py, which groups the tests): the process tier in two halves, each in order on a
-# worker of its own, the in-process files on the other workers. The process tier waits on DDS,
-# sleeps and its children much of the time; the in-process tests fill the cores it leaves idle.
+# Both tiers at once in one session, each test sent to the next free worker (pytest-xdist
+# --dist load; each worker claims its own ROS domain in test/conftest.py): the process tier's
+# stacks wait on DDS, sleeps and their children much of the time, and the other workers' tests
+# fill the cores they leave idle. No verdict may depend on that load; `make test-inproc` and
+# `make test-processes` run one tier alone.
 UNIT_WORKERS ?= $(shell echo $$(( $$(nproc) + 2 )))
 unit: setup
-	$(ENV) python -m pytest -q -n $(UNIT_WORKERS) --dist loadgroup test
+	$(ENV) python -m pytest -q -n $(UNIT_WORKERS) --dist load test
 
 test: lint typecheck layers unit
 

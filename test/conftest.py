@@ -145,27 +145,12 @@ PROCESS_TIER_MODULES = {
     "test_node_fuzz.py", "test_executables.py", "test_dds_loopback.py", "test_process.py",
     "test_view_node.py", "test_walker_msgs.py", "test_walker_stack_launch.py",
 }  # fmt: skip
-#: ``make unit`` (``--dist loadgroup``): the process tier in two halves of about equal length,
-#: each in order on a worker of its own, the in-process files on the other workers beside them
-PROCESS_TIER_HALF = {"test_stack_faults.py", "test_process.py", "test_node_fuzz.py"}
 
 
-@pytest.hookimpl(tryfirst=True)  # before pytest-xdist reads the groups (--dist loadgroup)
 def pytest_collection_modifyitems(config, items):
-    grouped = getattr(config.option, "loadgroup", False)  # set in a pytest-xdist worker
     for item in items:
-        in_processes = (
-            "launch" in getattr(item, "fixturenames", ()) or item.path.name in PROCESS_TIER_MODULES
-        )
-        if in_processes:
+        if "launch" in getattr(item, "fixturenames", ()) or item.path.name in PROCESS_TIER_MODULES:
             item.add_marker(pytest.mark.processes)
-        if grouped:
-            if in_processes:
-                half = "a" if item.path.name in PROCESS_TIER_HALF else "b"
-                group = f"process-tier-{half}"
-            else:  # a file's tests on one worker (they share module fixtures), as --dist loadfile
-                group = str(item.path.relative_to(ROOT))
-            item.add_marker(pytest.mark.xdist_group(group))
 
 
 @pytest.hookimpl(wrapper=True, tryfirst=True)
