@@ -147,38 +147,10 @@ PROCESS_TIER_MODULES = {
 }  # fmt: skip
 
 
-#: in-process files whose tests take tens of seconds each (figures, sweeps, long walks): in a
-#: ``make unit`` session they start right after the process tier's files
-LONG_MODULES = (
-    "test_paper.py", "test_sweep.py", "test_analyze.py", "test_sensor_noise.py",
-    "test_bifurcation.py", "test_walker_gait.py", "test_branch_cache.py", "test_plots.py",
-)  # fmt: skip
-
-
-def _start_rank(item) -> int:
-    """The order a ``make unit`` session hands out files (``--dist loadfile``, in collection
-    order): the longest first, so that none of them starts last and holds up the end - the
-    process tier's files, then the long in-process ones, then the rest."""
-    if item.get_closest_marker("processes") is not None:
-        return 0
-    return 1 if item.path.name in LONG_MODULES else 2
-
-
 def pytest_collection_modifyitems(config, items):
     for item in items:
         if "launch" in getattr(item, "fixturenames", ()) or item.path.name in PROCESS_TIER_MODULES:
             item.add_marker(pytest.mark.processes)
-    if getattr(config.option, "unit_long_first", False):  # a stable sort: files stay whole
-        items.sort(key=_start_rank)
-
-
-def pytest_addoption(parser):
-    parser.addoption(
-        "--long-first",
-        action="store_true",
-        dest="unit_long_first",
-        help="run the process tier's files first, then the long in-process ones (make unit)",
-    )
 
 
 @pytest.hookimpl(wrapper=True, tryfirst=True)
