@@ -11,7 +11,7 @@ process only with status 1.
 timer expires and call the notify function with the timer's value: with ``_exit`` as the function
 and the status as the value, the process ends with that status whatever its Python threads are
 doing. Linux/glibc (x86-64, aarch64: a ``union sigval`` is passed like an ``int``); ``arm``
-returns None elsewhere, and the caller falls back to faulthandler's status 1.
+returns False elsewhere, and the caller falls back to faulthandler's status 1.
 """
 
 from __future__ import annotations
