@@ -206,10 +206,12 @@ def test_one_time_base_a_third_party_node_on_sim_time_sees_stamps_within_a_tick(
     lags.sort()
     q = {f: lags[int(f * (len(lags) - 1))] for f in (0.0, 0.025, 0.5, 0.975, 1.0)}
     spread = {f: v / 1e6 for f, v in q.items()}  # ms
-    # within one tick of the node's clock (/clock goes out before the data stamped with it),
-    # but for the node's own delays in taking messages from its two queues (rclpy's /clock
-    # reader keeps only the latest): on this loaded machine a few percent are 2-4 ticks off
-    assert q[0.5] == 0, spread
+    # within one tick of the node's clock: /clock goes out before the data stamped with it, but
+    # the node's one executor takes its two subscriptions (rclpy's /clock reader, keeping only
+    # the latest, and the joint states) in an order of its own, so under load the median was
+    # one tick behind (-5 ms) as often as 0; beyond that, the node's own delays in taking
+    # messages: on a loaded machine a few percent are 2-4 ticks off
+    assert -tick_ns <= q[0.5] <= tick_ns, spread
     assert -tick_ns <= q[0.025] and q[0.975] <= tick_ns, spread
     assert -20 * tick_ns <= q[0.0] and q[1.0] <= 20 * tick_ns, spread  # was 1.8e9 s
     print(f"third-party lag (ms) by quantile: {spread}")
