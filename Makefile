@@ -66,14 +66,11 @@ typecheck: setup
 layers: setup  # the import contracts in pyproject.toml (import-linter)
 	$(ENV) lint-imports --no-cache
 
-# Both tiers at once in one session, each test sent to the next free worker (pytest-xdist
-# --dist load; each worker claims its own ROS domain in test/conftest.py): the process tier's
-# stacks wait on DDS, sleeps and their children much of the time, and the other workers' tests
-# fill the cores they leave idle. No verdict may depend on that load; `make test-inproc` and
-# `make test-processes` run one tier alone.
-UNIT_WORKERS ?= $(shell echo $$(( $$(nproc) + 2 )))
+# The in-process tier on every core (pytest-xdist; each worker claims its own ROS domain in
+# test/conftest.py), then the process tier alone: its tests start whole stacks and time them.
 unit: setup
-	$(ENV) python -m pytest -q -n $(UNIT_WORKERS) --dist load test
+	$(ENV) python -m pytest -q -n auto --dist loadfile -m "not processes" test
+	$(ENV) python -m pytest -q -m processes test
 
 test: lint typecheck layers unit
 

@@ -105,7 +105,12 @@ def test_two_launchers_given_one_bag_the_second_stops_and_nothing_is_overwritten
     scn_a = write_scenario(tmp_path / "a.yaml", WALK.format(name="a", steps=8, slope=0.009))
     scn_b = write_scenario(tmp_path / "b.yaml", WALK.format(name="b", steps=5, slope=0.012))
     first = _launch(bag, scn_a, _env_as_a_user())
-    time.sleep(0.3)
+    # the second starts once the first has claimed the bag: a fixed 0.3 s head start was not
+    # enough under load (the second's mkdir came first, and the first was refused)
+    deadline = time.monotonic() + 60
+    while not (tmp_path / "bag.logs").is_dir() and first.poll() is None:
+        assert time.monotonic() < deadline, "the first launcher never claimed the bag"
+        time.sleep(0.01)
     second = _launch(bag, scn_b, _env_as_a_user())
     out_b = _finish(second)
     out_a = _finish(first)
