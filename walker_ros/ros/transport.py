@@ -14,8 +14,10 @@ Every node reads the shipped Fast DDS profile ``config/fastdds_localhost.xml`` (
 - Over UDP the reliable protocol repairs what a stopped reader missed from the writer's history
   (``qos.LOCKSTEP_DEPTH`` ticks); what is older than that is a gap the recorder sees in the
   stamps and writes down as a gap record.
-- The recorder only reads the per-tick topics (three messages a tick), so loopback UDP costs it
-  little (``make bench``'s lockstep lines measure the stack with it).
+- The price is the simulator's: each of its per-tick publishes includes a UDP send to the
+  recorder (three messages a tick). Measured in interleaved comparisons, the composed lockstep
+  loop was a little slower and a 1 kHz realtime run had about twice the late ticks
+  (docs/reliability.md; ``make bench`` shows the current lines).
 
 A user's own profile (``FASTDDS_DEFAULT_PROFILES_FILE`` naming another file) is left alone.
 """
