@@ -59,35 +59,3 @@ def test_dds_sockets_of_a_running_node_are_bound_to_loopback(launch, ros_graph):
     for device, joined in _igmp_groups().items():
         if device != "lo":
             assert not groups & joined, f"{device} joined {groups & joined}"
-
-
-def _shared_memory_segments(pid: int) -> set[str]:
-    """The Fast DDS shared-memory segments (its ``/dev/shm/fastdds_*`` files) mapped by ``pid``."""
-    out = set()
-    for line in Path(f"/proc/{pid}/maps").read_text().splitlines():
-        path = line.split(maxsplit=5)[-1] if len(line.split()) >= 6 else ""
-        if "/dev/shm/fastdds_" in path:
-            out.add(path)
-    return out
-
-
-def test_the_recorder_reads_over_loopback_udp_only_and_other_nodes_over_shared_memory_too(
-    launch, ros_graph, tmp_path
-):
-    """walker_ros.ros.transport: a recorder stopped for seconds was cut off from the simulator
-    by shared memory's port regeneration; its process takes the UDP-only profile."""
-    from ament_index_python.packages import get_package_prefix
-
-    exe = f"{get_package_prefix('walker_ros')}/lib/walker_ros/recorder_node"
-    pub = launch("publisher", [PYTHON, "-m", "helpers.publish_all"])
-    rec = launch("recorder", [exe, "--ros-args", "-p", f"bag_path:={tmp_path / 'bag'}"])
-    ros_graph.wait_for_node("walker_test_publisher", 60)
-    ros_graph.wait_for_node("recorder", 60)
-    ros_graph.spin_until(lambda: "recording to" in rec.output(), 30, "the recorder's start")
-    assert "(DDS over UDP on 127.0.0.1, no shared memory)" in rec.output()
-    # the check can fail: a node on the shipped profile maps shared-memory segments
-    assert _shared_memory_segments(pub.pid)
-    assert not _shared_memory_segments(rec.pid)
-    addrs = _udp_sockets(rec.pid)
-    unicast = [a for a in addrs if not 224 <= int(a[6:8], 16) <= 239]
-    assert unicast and all(a == "0100007F" for a in unicast), addrs

@@ -18,7 +18,6 @@ recovers it) and exits with status 7 (``exit_codes.DISK_FULL``; 1 for another wr
 
 from __future__ import annotations
 
-import os
 import sys
 import time
 from pathlib import Path
@@ -34,7 +33,7 @@ from walker_ros.bag import gaps
 from walker_ros.bag.metadata import qos_dict
 from walker_ros.bag.writer import BagWriteError, BagWriter
 from walker_ros.core.sim.scenario import ScenarioError, parse_scenario_bytes, read_scenario_bytes
-from walker_ros.ros import node_params, ownership, qos, transport
+from walker_ros.ros import node_params, ownership, qos
 from walker_ros.ros.node_base import WalkerNode
 from walker_ros.ros.params import ConfigError
 from walker_ros.ros.paths import scenario_path
@@ -61,9 +60,6 @@ class RecorderNode(WalkerNode):
     # Python callback per tick, and the sim paces itself on how fast the recorder is)
     USE_SIM_TIME = None
     CLOCK_FROM_MESSAGES = False
-    #: the recorder's own process reads over UDP on 127.0.0.1 only, no shared memory
-    #: (``walker_ros.ros.transport``: a reader stopped for seconds was cut off from the sim)
-    UDP_ONLY = True
     PARAMS = node_params.RECORDER
 
     def __init__(self, cli_args: list[str] | None = None) -> None:
@@ -120,13 +116,7 @@ class RecorderNode(WalkerNode):
         self.discover()
         self.wall_timer(p["discovery_period_s"], self.discover)
         self.wall_timer(p["flush_period_s"], self.flush_if_due)
-        profile = os.environ.get(transport.PROFILES_ENV, "")
-        how = (
-            " (DDS over UDP on 127.0.0.1, no shared memory)"
-            if profile.endswith(transport.UDP_PROFILE)
-            else ""
-        )
-        self.get_logger().info(f"recording to {self.bag.dir}{how}")
+        self.get_logger().info(f"recording to {self.bag.dir}")
 
     def attach_scenario(self, name_or_path: str) -> None:
         """Store a scenario file in the bag, checked as the sim checks it (size, UTF-8, no YAML
