@@ -209,9 +209,9 @@ def test_one_time_base_a_third_party_node_on_sim_time_sees_stamps_within_a_tick(
     # within one tick of the node's clock: /clock goes out before the data stamped with it, but
     # the node's one executor takes its two subscriptions (rclpy's /clock reader, keeping only
     # the latest, and the joint states) in an order of its own, so under load the median was
-    # one tick behind (-5 ms) as often as 0; beyond that, the node's own delays in taking
-    # messages: on a loaded machine a few percent are 2-4 ticks off
-    assert -tick_ns <= q[0.5] <= tick_ns, spread
+    # one tick behind (-5 ms) as often as 0 (the 2.5-97.5 % bound below holds the median within
+    # a tick too); beyond that, the node's own delays in taking messages: on a loaded machine a
+    # few percent are 2-4 ticks off
     assert -tick_ns <= q[0.025] and q[0.975] <= tick_ns, spread
     assert -20 * tick_ns <= q[0.0] and q[1.0] <= 20 * tick_ns, spread  # was 1.8e9 s
     print(f"third-party lag (ms) by quantile: {spread}")
