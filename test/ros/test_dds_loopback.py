@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import re
+import struct
 from pathlib import Path
 
 from conftest import PYTHON
@@ -59,3 +60,46 @@ def test_dds_sockets_of_a_running_node_are_bound_to_loopback(launch, ros_graph):
     for device, joined in _igmp_groups().items():
         if device != "lo":
             assert not groups & joined, f"{device} joined {groups & joined}"
+
+
+def _shm_ports(pid: int) -> set[Path]:
+    """The Fast DDS shared-memory port segments (`/dev/shm/fastdds_port<id>`) mapped by pid."""
+    out = set()
+    for line in Path(f"/proc/{pid}/maps").read_text().splitlines():
+        cols = line.split(maxsplit=5)
+        if len(cols) == 6 and re.fullmatch(r"/dev/shm/fastdds_port\d+", cols[5]):
+            out.add(Path(cols[5]))
+    return out
+
+
+def _health_check_ms(port: Path) -> set[int]:
+    """The health-check timeouts found in a port segment. Fast DDS 3's ``PortNode`` stores
+    ``healthy_check_timeout_ms`` and, next to it, ``port_wait_timeout_ms`` (a third of it), both
+    uint32: the pair is looked for as it is set for 1 s and for 30 s."""
+    data = port.read_bytes()
+    return {ms for ms in (1000, 30000) if struct.pack("<II", ms, ms // 3) in data}
+
+
+def test_the_recorder_port_has_a_30_s_health_check_and_the_other_nodes_keep_1_s(
+    launch, ros_graph, tmp_path
+):
+    """walker_ros.ros.transport: a recorder stopped for seconds was cut off from the simulator
+    by shared memory's port regeneration after 1 s; its process takes the recorder profile."""
+    from ament_index_python.packages import get_package_prefix
+
+    exe = f"{get_package_prefix('walker_ros')}/lib/walker_ros/recorder_node"
+    pub = launch("publisher", [PYTHON, "-m", "helpers.publish_all"])
+    rec = launch("recorder", [exe, "--ros-args", "-p", f"bag_path:={tmp_path / 'bag'}"])
+    ros_graph.wait_for_node("walker_test_publisher", 60)
+    ros_graph.wait_for_node("recorder", 60)
+    ros_graph.spin_until(lambda: "recording to" in rec.output(), 30, "the recorder's start")
+    assert "(shared-memory health check 30 s)" in rec.output()
+    mine, theirs = _shm_ports(rec.pid), _shm_ports(pub.pid)
+    assert mine and theirs
+    assert any(_health_check_ms(p) == {30000} for p in mine), {p: _health_check_ms(p) for p in mine}
+    # the publisher's own ports (the ones the recorder does not map): Fast DDS's default
+    assert all(_health_check_ms(p) == {1000} for p in theirs - mine), theirs - mine
+    # and the recorder's profile keeps DDS on loopback as the shipped one does
+    addrs = _udp_sockets(rec.pid)
+    unicast = [a for a in addrs if not 224 <= int(a[6:8], 16) <= 239]
+    assert unicast and all(a == "0100007F" for a in unicast), addrs

@@ -20,7 +20,7 @@ from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.signals import SignalHandlerOptions
 
 from walker_ros import exit_codes
-from walker_ros.ros import ownership
+from walker_ros.ros import ownership, transport
 from walker_ros.ros.exit_timer import ExitTimer
 from walker_ros.ros.node_base import EXIT_CONFIG, EXIT_OK, WalkerNode
 from walker_ros.ros.params import ConfigError, set_command_line
@@ -62,6 +62,8 @@ def run_nodes(
         # never shut down under a spinning executor (seen to hang the EventsExecutor).
         stop.install()
         watch_launcher(prog)
+        if all(getattr(f, "OWN_DDS_PROFILE", False) for f in factories):  # the recorder alone
+            transport.use_recorder_profile()
         rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
         executor = make_executor()
     except Exception as exc:  # e.g. a --params-file that is missing or not YAML

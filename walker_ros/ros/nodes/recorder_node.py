@@ -33,7 +33,7 @@ from walker_ros.bag import gaps
 from walker_ros.bag.metadata import qos_dict
 from walker_ros.bag.writer import BagWriteError, BagWriter
 from walker_ros.core.sim.scenario import ScenarioError, parse_scenario_bytes, read_scenario_bytes
-from walker_ros.ros import node_params, ownership, qos
+from walker_ros.ros import node_params, ownership, qos, transport
 from walker_ros.ros.node_base import WalkerNode
 from walker_ros.ros.params import ConfigError
 from walker_ros.ros.paths import scenario_path
@@ -60,6 +60,10 @@ class RecorderNode(WalkerNode):
     # Python callback per tick, and the sim paces itself on how fast the recorder is)
     USE_SIM_TIME = None
     CLOCK_FROM_MESSAGES = False
+    #: the recorder's own process reads the shipped profile with a 30 s health check of its
+    #: shared-memory port (``walker_ros.ros.transport``: a reader stopped for seconds was
+    #: sometimes cut off from the simulator)
+    OWN_DDS_PROFILE = True
     PARAMS = node_params.RECORDER
 
     def __init__(self, cli_args: list[str] | None = None) -> None:
@@ -116,7 +120,12 @@ class RecorderNode(WalkerNode):
         self.discover()
         self.wall_timer(p["discovery_period_s"], self.discover)
         self.wall_timer(p["flush_period_s"], self.flush_if_due)
-        self.get_logger().info(f"recording to {self.bag.dir}")
+        how = (
+            f" (shared-memory health check {transport.RECORDER_SHM_HEALTH_CHECK_MS // 1000} s)"
+            if transport.recorder_profile_in_force()
+            else ""
+        )
+        self.get_logger().info(f"recording to {self.bag.dir}{how}")
 
     def attach_scenario(self, name_or_path: str) -> None:
         """Store a scenario file in the bag, checked as the sim checks it (size, UTF-8, no YAML
