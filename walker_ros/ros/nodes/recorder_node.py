@@ -35,6 +35,7 @@ from walker_ros.bag.writer import BagWriteError, BagWriter
 from walker_ros.core.sim.scenario import ScenarioError, parse_scenario_bytes, read_scenario_bytes
 from walker_ros.ros import node_params, ownership, qos, transport
 from walker_ros.ros.node_base import WalkerNode
+from walker_ros.ros.ownership import OWNERS
 from walker_ros.ros.params import ConfigError
 from walker_ros.ros.paths import scenario_path
 from walker_ros.ros.process import run_node
@@ -111,6 +112,7 @@ class RecorderNode(WalkerNode):
         self.recorded_clock_ns = -1
         self.progress_sent_ns = -1
         self.ready_reported = False
+        self.unmatched_seen: set[str] = set()  # topics whose owner's writer was not matched yet
         self.clocks_since_progress = 0
         self.wall_timer(0.5, self.publish_progress)
         for topic, (type_name, profile) in qos.WALKER_TOPICS.items():
@@ -290,7 +292,7 @@ class RecorderNode(WalkerNode):
         sent only once the parameters of the node publishing /clock (the sim) are in the bag, and
         sim_node waits for it before walking - a short run could otherwise end first."""
         if not self.ready_reported:
-            if not self._clock_publishers_recorded():
+            if not self._clock_publishers_recorded() or not self._owners_matched():
                 return
             self.ready_reported = True
         ns = max(self.recorded_clock_ns, 0)
@@ -299,6 +301,27 @@ class RecorderNode(WalkerNode):
         self.pub_progress.publish(cdr.CLOCK.pack(*divmod(ns, 1_000_000_000)))
         self.progress_sent_ns = ns
         self.clocks_since_progress = 0
+
+    def _owners_matched(self) -> bool:
+        """Whether the reader of every stack topic has matched each writer of its owner that the
+        graph shows. The sim walks once its graph shows the recorder's subscriptions; a run that
+        started before the recorder and, say, the DCLF node had matched each other (discovery
+        under load) lost every step command of a short run, with no gap record: the per-step
+        topics have no stamps a gap could be seen in."""
+        for relative, owner in OWNERS.items():
+            topic = self.resolve_topic_name(relative)
+            sub = self.subs.get(topic)
+            if sub is None:
+                continue
+            writers = [i for i in self.get_publishers_info_by_topic(topic) if i.node_name == owner]
+            if sub.get_publisher_count() < len(writers):
+                if topic not in self.unmatched_seen:  # said once a topic: how often it happens
+                    self.unmatched_seen.add(topic)
+                    self.get_logger().info(
+                        f"ready once {topic} is matched to {owner}'s writer (the graph shows it)"
+                    )
+                return False
+        return True
 
     def _clock_publishers_recorded(self) -> bool:
         if not self.p["record_parameters"]:
