@@ -526,11 +526,19 @@ class WalkerNode(SimTimeNode):
 
     # -- the graph ----------------------------------------------------------------------------
     def graph_ready(
-        self, nodes: list[str], publishers: list, needed_topics: list[str], recorder: str
+        self,
+        nodes: list[str],
+        publishers: list,
+        needed_topics: list[str],
+        recorder: str,
+        recorder_matched: dict[str, int] | None = None,
     ) -> bool:
         """Whether the graph is up: every node in ``nodes`` exists, every known subscriber of
         ``publishers``' topics is matched, each of ``needed_topics`` has a publisher, and the
-        ``recorder`` node (if named) subscribes to every topic the waited-for nodes publish."""
+        ``recorder`` node (if named) subscribes to every topic the waited-for nodes publish -
+        and, given ``recorder_matched`` (topic -> the writers the recorder's reader has
+        matched, as it reports them), has matched at least as many writers on it as this
+        graph shows the waited-for nodes having (strangers' writers are not waited for)."""
         present = set(self.get_node_names())
         if not all(n in present for n in nodes):
             return False
@@ -545,10 +553,13 @@ class WalkerNode(SimTimeNode):
             for topic, _types in self.get_topic_names_and_types():
                 if topic == "/rosout":  # not recorded by default (wall-time stamps)
                     continue
-                pubs = {i.node_name for i in self.get_publishers_info_by_topic(topic)}
-                if (pubs - {recorder}) & waited:
+                infos = self.get_publishers_info_by_topic(topic)
+                writers = sum(1 for i in infos if i.node_name in waited and i.node_name != recorder)
+                if writers:
                     subs = {i.node_name for i in self.get_subscriptions_info_by_topic(topic)}
                     if recorder not in subs:
+                        return False
+                    if recorder_matched is not None and recorder_matched.get(topic, 0) < writers:
                         return False
         return True
 

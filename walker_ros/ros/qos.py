@@ -27,7 +27,9 @@
 - ``DIAGNOSTICS``: reliable, volatile, shallow (viewers want the latest).
 - ``PROGRESS`` (the recorder's ``recorded_clock``): reliable, transient-local, last 1 - only the
   newest matters, and a sim that starts after the recorder's first ("ready") report still gets
-  it; sim_node waits for it before walking and paces itself on it in lockstep.
+  it; sim_node waits for it before walking and paces itself on it in lockstep. The recorder's
+  ``matched_writers`` (how many writers its reader of each topic has matched) has the same QoS:
+  sim_node walks only once they cover every writer of the nodes it waits for in its own graph.
 """
 
 from __future__ import annotations
@@ -98,6 +100,7 @@ DISTURBANCE_OUTCOME = "disturbance_outcome"
 RUN_END = "run_end"
 CLOCK_TOPIC = "/clock"
 RECORDED_CLOCK = "recorded_clock"  # under the recorder node's name: /walker/recorder/recorded_clock
+MATCHED_WRITERS = "matched_writers"  # under the recorder node's name, also never recorded
 DIAGNOSTICS_TOPIC = "/diagnostics"
 PARAMETER_EVENTS_TOPIC = "/parameter_events"
 

@@ -22,6 +22,7 @@ import sys
 import time
 from pathlib import Path
 
+from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
 from rcl_interfaces.srv import GetParameters, ListParameters
 from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.parameter import parameter_value_to_python
@@ -35,7 +36,6 @@ from walker_ros.bag.writer import BagWriteError, BagWriter
 from walker_ros.core.sim.scenario import ScenarioError, parse_scenario_bytes, read_scenario_bytes
 from walker_ros.ros import node_params, ownership, qos, transport
 from walker_ros.ros.node_base import WalkerNode
-from walker_ros.ros.ownership import OWNERS
 from walker_ros.ros.params import ConfigError
 from walker_ros.ros.paths import scenario_path
 from walker_ros.ros.process import run_node
@@ -112,9 +112,18 @@ class RecorderNode(WalkerNode):
         self.recorded_clock_ns = -1
         self.progress_sent_ns = -1
         self.ready_reported = False
-        self.unmatched_seen: set[str] = set()  # topics whose owner's writer was not matched yet
         self.clocks_since_progress = 0
-        self.wall_timer(0.5, self.publish_progress)
+        self.wall_timer(0.5, self.report)
+        # How many writers the reader of each recorded topic has matched, on every change (looked
+        # at twice a second): sim_node walks only once these cover every writer of
+        # the nodes it waits for in its own graph. Its graph cannot show whether another node's
+        # writer and this node's reader have matched: a short run under load once began before
+        # the recorder had matched the DCLF node and the estimator, and lost all they sent.
+        self.pub_matched = self.create_publisher(
+            DiagnosticStatus, f"~/{qos.MATCHED_WRITERS}", qos.PROGRESS
+        )
+        self.excluded.add(self.pub_matched.topic_name)
+        self.matched_sent: dict[str, int] | None = None
         for topic, (type_name, profile) in qos.WALKER_TOPICS.items():
             if (self.wanted and topic not in self.wanted) or topic in self.excluded:
                 continue
@@ -287,12 +296,17 @@ class RecorderNode(WalkerNode):
             self.flush()
             self.last_flush_sim_ns = ns
 
+    def report(self) -> None:
+        """Twice a second: the matched writers (if they changed) and the progress."""
+        self.publish_matched()
+        self.publish_progress()
+
     def publish_progress(self) -> None:
         """Report how far the bag goes. The first report also says the recorder is ready: it is
         sent only once the parameters of the node publishing /clock (the sim) are in the bag, and
         sim_node waits for it before walking - a short run could otherwise end first."""
         if not self.ready_reported:
-            if not self._clock_publishers_recorded() or not self._owners_matched():
+            if not self._clock_publishers_recorded():
                 return
             self.ready_reported = True
         ns = max(self.recorded_clock_ns, 0)
@@ -302,26 +316,20 @@ class RecorderNode(WalkerNode):
         self.progress_sent_ns = ns
         self.clocks_since_progress = 0
 
-    def _owners_matched(self) -> bool:
-        """Whether the reader of every stack topic has matched each writer of its owner that the
-        graph shows. The sim walks once its graph shows the recorder's subscriptions; a run that
-        started before the recorder and, say, the DCLF node had matched each other (discovery
-        under load) lost every step command of a short run, with no gap record: the per-step
-        topics have no stamps a gap could be seen in."""
-        for relative, owner in OWNERS.items():
-            topic = self.resolve_topic_name(relative)
-            sub = self.subs.get(topic)
-            if sub is None:
-                continue
-            writers = [i for i in self.get_publishers_info_by_topic(topic) if i.node_name == owner]
-            if sub.get_publisher_count() < len(writers):
-                if topic not in self.unmatched_seen:  # said once a topic: how often it happens
-                    self.unmatched_seen.add(topic)
-                    self.get_logger().info(
-                        f"ready once {topic} is matched to {owner}'s writer (the graph shows it)"
-                    )
-                return False
-        return True
+    def publish_matched(self) -> None:
+        """Report the writers the reader of each recorded topic has matched, if they changed."""
+        counts = {topic: sub.get_publisher_count() for topic, sub in self.subs.items()}
+        if counts == self.matched_sent:
+            return
+        self.pub_matched.publish(
+            DiagnosticStatus(
+                level=DiagnosticStatus.OK,
+                name=self.get_fully_qualified_name(),
+                message="writers matched by the reader of each recorded topic",
+                values=[KeyValue(key=t, value=str(n)) for t, n in sorted(counts.items())],
+            )
+        )
+        self.matched_sent = counts
 
     def _clock_publishers_recorded(self) -> bool:
         if not self.p["record_parameters"]:

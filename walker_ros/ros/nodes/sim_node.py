@@ -190,6 +190,16 @@ class SimNode(WalkerNode):
                 fast=(cdr.CLOCK.unpack, lambda v: self.recorded(v[0] * 1_000_000_000 + v[1])),
                 owner=p["recorder_node"].rstrip("/").rsplit("/", 1)[-1],
             )
+        # the writers the recorder's readers have matched (its graph and ours may differ)
+        self.recorder_matched: dict[str, int] = {}
+        if p["recorder_node"]:
+            self.subscribe(
+                DiagnosticStatus,
+                f"{p['recorder_node']}/{qos.MATCHED_WRITERS}",
+                self.on_recorder_matched,
+                qos.PROGRESS,
+                owner=p["recorder_node"].rstrip("/").rsplit("/", 1)[-1],
+            )
         self.start_timer = self.wall_timer(START_POLL_S, self.try_start)
         self.start_poll_slow = False
         self.watchdog = None  # lockstep: the protocol's timeouts, checked once the run started
@@ -235,6 +245,7 @@ class SimNode(WalkerNode):
             ],
             needed,
             self.p["recorder_node"],
+            self.recorder_matched,
         )
         if not ready or (self.proto.pace_recorder and not self.proto.recorder_ready):
             waited_s = time.monotonic() - self.start_since
@@ -249,8 +260,9 @@ class SimNode(WalkerNode):
                 self.get_logger().error(
                     f"the graph did not come up within start_timeout_s = "
                     f"{self.p['start_timeout_s']} s (missing nodes: {missing or 'none'}, or "
-                    "topics not matched yet, or no 'ready' report from the recorder); is every "
-                    "node running with the same ROS_DOMAIN_ID?"
+                    "topics not matched yet, or no 'ready' report from the recorder, or the "
+                    "recorder not matched to every writer); is every node running with the "
+                    "same ROS_DOMAIN_ID?"
                 )
                 self.exit_code = exit_codes.START_TIMEOUT
             return
@@ -434,6 +446,16 @@ class SimNode(WalkerNode):
             self.reject(qos.DISTURBANCE_TOPIC, str(exc))
         finally:
             self.in_disturbance = False
+
+    def on_recorder_matched(self, msg: DiagnosticStatus) -> None:
+        counts = {}
+        for kv in msg.values:
+            try:
+                counts[kv.key] = int(kv.value)
+            except ValueError:
+                self.reject(qos.MATCHED_WRITERS, f"matched writers of {kv.key!r} not a count")
+                return
+        self.recorder_matched = counts
 
     def on_recorded_clock(self, msg: Clock) -> None:
         self.recorded(msg.clock.sec * 1_000_000_000 + msg.clock.nanosec)
