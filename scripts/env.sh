@@ -35,5 +35,12 @@ export FASTDDS_DEFAULT_PROFILES_FILE="${FASTDDS_DEFAULT_PROFILES_FILE:-${_walker
 if [[ -z "${ROS_DOMAIN_ID:-}" ]]; then
   export ROS_DOMAIN_ID=42 WALKER_ROS_DEFAULT_DOMAIN=42
 fi
+# Numbers bit for bit the same on every x86-64 CPU: OpenBLAS picks its kernels by CPU (AVX-512
+# ones here), which moves linear solves in their last bit (1e-13 over a 200-step paper run,
+# measured); one kernel family for all, AVX2/FMA, which every x86-64 CPU since 2013 has. The
+# reference runs in test/data were taken with it; a value you export is kept.
+if [[ "$(uname -m)" == "x86_64" ]]; then
+  export OPENBLAS_CORETYPE="${OPENBLAS_CORETYPE:-Haswell}"
+fi
 export WALKER_ROS_ROOT="${_walker_root}"
 unset _walker_root _walker_venv _walker_install _walker_py

@@ -62,9 +62,9 @@ def test_both_are_installed_under_share():
 
 def test_the_view_and_the_recorder_use_one_list_of_every_topic_of_the_stack():
     """walker_view served 15 of the 17 recorded topics (no /walker/contact, /walker/push_off):
-    every topic name qos.py defines is in qos.WALKER_TOPICS (but the recorder's own progress,
-    which it never records), and view_node takes its topics from there without importing the
-    recorder."""
+    every topic name qos.py defines is in qos.WALKER_TOPICS (but the recorder's own reports,
+    its progress and its matched writers, which it never records), and view_node takes its topics
+    from there without importing the recorder."""
     import subprocess
     import sys
 
@@ -75,7 +75,9 @@ def test_the_view_and_the_recorder_use_one_list_of_every_topic_of_the_stack():
     names = {
         v
         for k, v in vars(qos).items()
-        if k.isupper() and isinstance(v, str) and k not in ("NAMESPACE", "RECORDED_CLOCK")
+        if k.isupper()
+        and isinstance(v, str)
+        and k not in ("NAMESPACE", "RECORDED_CLOCK", "MATCHED_WRITERS")
     }
     assert {"contact", "push_off", "/clock"} <= names
     assert {qos._abs(n) for n in names} == set(qos.WALKER_TOPICS)

@@ -8,6 +8,8 @@ from __future__ import annotations
 import itertools
 import json
 import math
+import os
+import platform
 
 import numpy as np
 import pytest
@@ -175,6 +177,13 @@ def test_the_paper_walker_gives_the_numbers_main_gave(key):
     # reference was taken again after that merge; the compiled state filter (numba kernels of
     # the same equations) moved the 1e-3 rad runs by <= 2.6e-13 (noise-free runs bit for bit the
     # same, the same falls), and the file was taken again: any later change must leave these alone.
+    # Bit for bit across machines needs one OpenBLAS kernel family (scripts/env.sh pins it on
+    # x86-64; AVX-512 kernels moved paper_2_changing_slope by up to 1.3e-13).
+    if platform.machine() == "x86_64":
+        assert os.environ.get("OPENBLAS_CORETYPE") == "Haswell", (
+            "the reference was taken with OPENBLAS_CORETYPE=Haswell: run the tests through "
+            "scripts/env.sh (make test) or export it"
+        )
     name, lam, noise = key.split("|")
     scn = load_scenario(SCENARIOS / f"{name}.yaml").with_overrides(lambda_=float(lam.split("=")[1]))
     res = run_scenario(scn, LoopConfig(sensor_noise_std_rad=float(noise.split("=")[1]), seed=3))
