@@ -43,7 +43,7 @@ def test_every_push_and_a_lambda_change_are_in_the_bag_and_the_analysis(tmp_path
 
     from walker_ros.ros import qos
 
-    steps = 60
+    steps = 75
     scn = write_scenario(tmp_path / "walk.yaml", WALK.format(steps=steps))
     seen: list[int] = []
     ros_graph.node.create_subscription(
@@ -56,9 +56,11 @@ def test_every_push_and_a_lambda_change_are_in_the_bag_and_the_analysis(tmp_path
     try:
         ros_graph.spin_until(lambda: seen and max(seen) >= 1, 120, "the stack walking")
         at = max(seen) + 12
-        # large enough that the walker is still rejecting it (|error| > disturbance_threshold)
-        # for several steps after lambda is lowered at `at + 4` or later: at lambda 0.5 a push
-        # of 0.025 is rejected within ~5 steps, and the lambda change could land after it
+        # each lambda gets a push of its own to reject, so no verdict depends on how long the
+        # tools take: this one is rejected at lambda 0.5 (about 8 steps, |error| >
+        # disturbance_threshold) before or while lambda is lowered (that tool once took 8 steps
+        # under load, after the rejection had ended); the one sent on arrival below comes once
+        # the new lambda is in force and is rejected at 0.2
         a = _tool("push", "--impulse", "0.06", "--at-step", str(at))
         assert a.returncode == 0 and "scheduled" in a.stdout, a.stdout + a.stderr
         b = _tool("push", "--impulse", "5")  # beyond max_impulse (0.5)
@@ -77,7 +79,7 @@ def test_every_push_and_a_lambda_change_are_in_the_bag_and_the_analysis(tmp_path
         ros_graph.spin_until(
             lambda: max(seen) >= max(at + 12, set_at + 6), 240, "walking at the new lambda"
         )
-        d = _tool("push", "--impulse", "0.004")  # on arrival, mid-step
+        d = _tool("push", "--impulse", "0.03")  # on arrival, mid-step
         assert d.returncode == 0 and "applied" in d.stdout, d.stdout + d.stderr
         out, _ = proc.communicate(timeout=300)
     finally:
@@ -92,7 +94,7 @@ def test_every_push_and_a_lambda_change_are_in_the_bag_and_the_analysis(tmp_path
     assert mids[at].impulse_applied == pytest.approx(0.06)
     assert all(m.impulse_applied == 0.0 for k, m in mids.items() if k < at)
     sent = msgs["/walker/disturbance"]
-    assert sorted(m.impulse for m in sent) == [0.004, 0.01, 0.06, 5.0]  # every request
+    assert sorted(m.impulse for m in sent) == [0.01, 0.03, 0.06, 5.0]  # every request
     outcomes = {}
     for o in msgs["/walker/disturbance_outcome"]:
         outcomes.setdefault(round(o.impulse, 6), []).append(o)
@@ -100,7 +102,7 @@ def test_every_push_and_a_lambda_change_are_in_the_bag_and_the_analysis(tmp_path
     assert outcomes[0.06][1].step == at
     assert [o.status for o in outcomes[5.0]] == ["refused"]
     assert [o.status for o in outcomes[0.01]] == ["refused"]
-    (now,) = outcomes[0.004]
+    (now,) = outcomes[0.03]
     assert now.status == "applied" and not now.at_step
     # the tools' own stamps (requests, their nodes' parameter events) are sim time too
     clocks = msgs["/clock"]
@@ -118,7 +120,7 @@ def test_every_push_and_a_lambda_change_are_in_the_bag_and_the_analysis(tmp_path
     assert float(by_step[at]["impulse"]) == pytest.approx(0.06)
     assert float(by_step[at]["impulse_time"]) == float(by_step[at]["time"])  # at the mid-stance
     k_now = now.step
-    assert float(by_step[k_now]["impulse"]) == pytest.approx(0.004)
+    assert float(by_step[k_now]["impulse"]) == pytest.approx(0.03)
     t_now = float(by_step[k_now]["impulse_time"])
     assert float(by_step[k_now]["time"]) < t_now < float(by_step[k_now + 1]["time"])
     assert t_now == pytest.approx(now.time_dimensionless, abs=0)
@@ -135,16 +137,21 @@ def test_every_push_and_a_lambda_change_are_in_the_bag_and_the_analysis(tmp_path
     assert at + 4 <= changed < k_now
     assert all(v == (0.5 if k < changed else 0.2) for k, v in lams.items())
     # ... against the walk itself: V_k recomputed from the mid-stance velocities and the
-    # reference shrinks by 1 - lambda_k on every step rejecting the push at step `at`
+    # reference shrinks by 1 - lambda_k on every step from the push at step `at` on (but the
+    # step the push on arrival lands in), and each lambda has steps of rejecting a push
     v = {
         k: (float(r["theta_dot_mid"]) - float(r["theta_dot_ref"])) ** 2 for k, r in by_step.items()
     }
     checked = {0.5: 0, 0.2: 0}
-    for k in range(at, k_now):
-        if v[k] > 1e-12 and k + 1 in v:
+    rejecting = {0.5: 0, 0.2: 0}
+    for k in range(at, max(v)):
+        if k != k_now and v[k] > 1e-12 and k + 1 in v:
             assert v[k + 1] / v[k] == pytest.approx(1 - lams[k], abs=1e-6), k
             checked[lams[k]] += 1
+            both = (by_step[k]["mode"], by_step[k + 1]["mode"])
+            rejecting[lams[k]] += both == ("rejecting_disturbance",) * 2
     assert checked[0.5] >= 3 and checked[0.2] >= 3, checked
+    assert rejecting[0.5] >= 3 and rejecting[0.2] >= 3, rejecting
     report = (tmp_path / "analysis" / "report.md").read_text()
     assert f"lambda from step {changed}" in report
     assert "expected 1 - lambda = 0.800000" in report and "REFUSED" not in report
