@@ -80,22 +80,31 @@ def _health_check_ms(port: Path) -> set[int]:
     return {ms for ms in (1000, 30000) if struct.pack("<II", ms, ms // 3) in data}
 
 
-def test_the_recorder_port_has_a_30_s_health_check_and_the_other_nodes_keep_1_s(
-    launch, ros_graph, tmp_path
-):
+def test_the_recorder_port_has_a_30_s_health_check_and_the_other_nodes_keep_1_s(launch, tmp_path):
     """walker_ros.ros.transport: a recorder stopped for seconds was cut off from the simulator
-    by shared memory's port regeneration after 1 s; its process takes the recorder profile."""
+    by shared memory's port regeneration after 1 s; its process takes the recorder profile.
+
+    A port segment keeps the health check of the process that created it: one that a live
+    process still maps (a writer keeps every port it pushed into open, as this session's graph
+    node does for the nodes of earlier tests) is reopened as it is by the next participant of
+    that port id. The pair therefore walks in a domain nobody holds (docs/reliability.md)."""
+    import time
+
     from ament_index_python.packages import get_package_prefix
 
+    from walker_ros.cli.run_domain import claim_free_domain
+
+    env = {"ROS_DOMAIN_ID": str(claim_free_domain(probe=True))}
     exe = f"{get_package_prefix('walker_ros')}/lib/walker_ros/recorder_node"
-    pub = launch("publisher", [PYTHON, "-m", "helpers.publish_all"])
-    rec = launch("recorder", [exe, "--ros-args", "-p", f"bag_path:={tmp_path / 'bag'}"])
-    ros_graph.wait_for_node("walker_test_publisher", 60)
-    ros_graph.wait_for_node("recorder", 60)
-    ros_graph.spin_until(lambda: "recording to" in rec.output(), 30, "the recorder's start")
+    pub = launch("publisher", [PYTHON, "-m", "helpers.publish_all"], env=env)
+    rec = launch("recorder", [exe, "--ros-args", "-p", f"bag_path:={tmp_path / 'bag'}"], env=env)
+    deadline = time.monotonic() + 60
+    while not ("ready" in rec.output() and _shm_ports(rec.pid) and _shm_ports(pub.pid)):
+        assert time.monotonic() < deadline, rec.output() + pub.output()
+        assert rec.proc.poll() is None and pub.proc.poll() is None, rec.output() + pub.output()
+        time.sleep(0.1)
     assert "(shared-memory health check 30 s)" in rec.output()
     mine, theirs = _shm_ports(rec.pid), _shm_ports(pub.pid)
-    assert mine and theirs
     assert any(_health_check_ms(p) == {30000} for p in mine), {p: _health_check_ms(p) for p in mine}
     # the publisher's own ports (the ones the recorder does not map): Fast DDS's default
     assert all(_health_check_ms(p) == {1000} for p in theirs - mine), theirs - mine
