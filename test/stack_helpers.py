@@ -28,7 +28,11 @@ def run_stack(
 
 
 def start_stack(
-    bag: Path, scenario: Path, steps: int | None = None, extra_params: Path | None = None
+    bag: Path,
+    scenario: Path,
+    steps: int | None = None,
+    extra_params: Path | None = None,
+    env_extra: dict[str, str] | None = None,
 ) -> subprocess.Popen:
     import os
 
@@ -38,6 +42,7 @@ def start_stack(
     env = dict(os.environ)
     if extra_params is not None:
         env["WALKER_STACK_EXTRA_PARAMS"] = str(extra_params)
+    env.update(env_extra or {})
     return subprocess.Popen(
         cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, cwd=ROOT, env=env
     )

@@ -410,39 +410,40 @@ def test_nodes_end_with_a_killed_launcher_and_the_bag_is_closed(tmp_path, ros_gr
     assert [m.step for m in mids] == list(range(len(mids))) and len(mids) >= 4
 
 
-def _stop_the_recorder(tmp_path, ros_graph, seconds: float):
+def _stop_the_recorder(tmp_path, seconds: float):
     """A passive 300-step run under the launcher whose recorder is SIGSTOPped for ``seconds``
-    from mid-stance 12 (about 3,000 ticks): (launcher process, its output, the bag, ticks lost
+    from step 15 (about 3,700 ticks): (launcher process, its output, the bag, ticks lost
     per topic by the gap records), after checking the gap records against the bag's own stamps
     and against what the simulator says it sent (every tick is in the bag or in a gap record).
 
-    The stop is timed on the mid-stance events (12 a second, reliable, every one kept), not on a
-    count of /clock: this process cannot keep up with the sim's 3,000 ticks/s, so under the full
-    suite its 3,000th /clock came when the run was nearly over and the stop missed the run."""
+    The stop is timed on the sim's own progress line in its log, not on a count of /clock: this
+    process cannot keep up with the sim's 3,000 ticks/s, so under the full suite its 3,000th
+    /clock came when the run was nearly over and the stop missed the run. The run walks in a
+    domain nobody holds, the launcher's default: a shared-memory port keeps the health check of
+    the process that created it, and in the session's domain the graph node of this session
+    keeps open the ports of earlier tests' nodes, so the recorder got a port of 1 s there and was
+    cut off after the stop (docs/reliability.md)."""
     import time
-
-    from walker_msgs.msg import MidStance
 
     from walker_ros.bag.gaps import gaps_in, summary
     from walker_ros.bag.reader import ScanResult, scan
-    from walker_ros.ros import qos
+    from walker_ros.cli.run_domain import claim_free_domain
 
-    mids: list = []
-    ros_graph.node.create_subscription(
-        MidStance, "/walker/mid_stance", mids.append, qos.EVENTS_READER
-    )
     scn = write_scenario(
         tmp_path / "p.yaml", "name: p\nsteps: 300\nslope: 0.009\ncontrol: passive\n"
     )
     bag = tmp_path / "bag"
-    proc = start_stack(bag, scn)
+    sim_log_path = tmp_path / "bag.logs" / "sim.log"
+    proc = start_stack(bag, scn, env_extra={"ROS_DOMAIN_ID": str(claim_free_domain(probe=True))})
     try:
-        ros_graph.spin_until(lambda: any(m.step >= 12 for m in mids), 120, "mid-stance 12")
+        deadline = time.monotonic() + 120
+        while not (sim_log_path.exists() and "step 15/300:" in sim_log_path.read_text()):
+            assert time.monotonic() < deadline and proc.poll() is None, "the run reaching step 15"
+            time.sleep(0.05)
         recs = [p for p, c in descendants(proc.pid).items() if "/recorder_node " in c]
         assert len(recs) == 1, recs
         os.kill(recs[0], signal.SIGSTOP)
-        t_stop = time.monotonic()
-        ros_graph.spin_until(lambda: time.monotonic() - t_stop > seconds, seconds + 10, "a wait")
+        time.sleep(seconds)
         sim_log = (tmp_path / "bag.logs" / "sim.log").read_text()
         os.kill(recs[0], signal.SIGCONT)
         assert "finished (" not in sim_log, "the run ended while the recorder was stopped"
@@ -472,13 +473,13 @@ def _stop_the_recorder(tmp_path, ros_graph, seconds: float):
     return proc, out, bag, lost
 
 
-def test_a_recorder_stopped_for_8_s_loses_nothing_or_the_launcher_says_so(tmp_path, ros_graph):
+def test_a_recorder_stopped_for_8_s_loses_nothing_or_the_launcher_says_so(tmp_path):
     """Issue 17.3: the recorder SIGSTOPped for 8 s in a passive 300-step run: the sim gave up
     pacing for the rest of the run, 1,112 joint states and 1,113 /clock were not in the bag, and
     the launcher exited 0."""
     from walker_ros import exit_codes
 
-    proc, out, _bag, lost = _stop_the_recorder(tmp_path, ros_graph, 8.0)
+    proc, out, _bag, lost = _stop_the_recorder(tmp_path, 8.0)
     expected = exit_codes.DATA_LOST if lost else exit_codes.OK
     assert proc.returncode == expected, (lost, out)
 
