@@ -520,9 +520,21 @@ def _kill_controllers_under_the_launcher(tmp_path, ros_graph, victims, env_extra
             def back(v, k=killed_at) -> bool:
                 return v["fallback active for"] == "none" and int(v["step"]) >= k + 2
 
-            _wait_sim_state(
-                ros_graph, diags, back, 90, f"normal control after the launcher restarted {victim}"
-            )
+            try:
+                _wait_sim_state(
+                    ros_graph,
+                    diags,
+                    back,
+                    90,
+                    f"normal control after the launcher restarted {victim}",
+                )
+            except TimeoutError as e:  # once in seven CI runs: say what the nodes said
+                last = diagnostics_values(diags, "/walker/sim")[-1:]
+                tails = "".join(
+                    f"\n----- {log.name} -----\n{log.read_text(errors='replace')[-3000:]}"
+                    for log in sorted((tmp_path / "bag.logs").glob("*.log"))
+                )
+                raise TimeoutError(f"{e}; the sim's last diagnostics {last}{tails}") from None
         out, _ = proc.communicate(timeout=300)
     finally:
         if proc.poll() is None:
