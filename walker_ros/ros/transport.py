@@ -12,9 +12,12 @@ with one setting more: ``healthy_check_timeout_ms`` 30,000 instead of 1,000. Why
   Sometimes a writer of the simulator was left pushing into an unlinked segment that nobody
   read: the recorder received nothing more from the simulator, not even the run's end, while the
   other nodes' messages still arrived (about one full test run in four, docs/reliability.md).
-- The timeout is stored in the port by the process that creates it, the listener: so only the
-  recorder's port waits 30 s, and every other node's port keeps 1 s (a global 30 s was tried in
-  2e9030b; both kill-and-restart tests failed in the one full run with it, and it went).
+- The timeout is stored in the port by the process that creates it, normally the listener: so
+  only the recorder's port waits 30 s, and every other node's port keeps 1 s. Not always its own:
+  a segment of the recorder's port id that a live process still holds open (a writer keeps every
+  port it pushed into, and port ids follow the participant's index in the domain) is reopened
+  with its creator's 1 s (measured; docs/reliability.md). A global 30 s was tried in 2e9030b:
+  both kill-and-restart tests failed in the one full run with it, and it went.
 - Stops shorter than that are repaired by the reliable protocol from each writer's history
   (``qos.LOCKSTEP_DEPTH`` ticks); what is older is a gap the recorder sees in the stamps and
   writes down as a gap record. A stop beyond about 30 s may still meet the fault.

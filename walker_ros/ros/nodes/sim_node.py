@@ -181,6 +181,7 @@ class SimNode(WalkerNode):
         self.subscribe(
             Disturbance, qos.DISTURBANCE_TOPIC, self.on_disturbance, qos.DISTURBANCE_READER
         )
+        recorder_name = p["recorder_node"].rstrip("/").rsplit("/", 1)[-1]  # its reports' owner
         if self.proto.pace_recorder:  # it reports the sim time of the last /clock it wrote
             self.subscribe(
                 Clock,
@@ -188,7 +189,7 @@ class SimNode(WalkerNode):
                 self.on_recorded_clock,
                 qos.PROGRESS,
                 fast=(cdr.CLOCK.unpack, lambda v: self.recorded(v[0] * 1_000_000_000 + v[1])),
-                owner=p["recorder_node"].rstrip("/").rsplit("/", 1)[-1],
+                owner=recorder_name,
             )
         # the writers the recorder's readers have matched (its graph and ours may differ)
         self.recorder_matched: dict[str, int] = {}
@@ -198,7 +199,7 @@ class SimNode(WalkerNode):
                 f"{p['recorder_node']}/{qos.MATCHED_WRITERS}",
                 self.on_recorder_matched,
                 qos.PROGRESS,
-                owner=p["recorder_node"].rstrip("/").rsplit("/", 1)[-1],
+                owner=recorder_name,
             )
         self.start_timer = self.wall_timer(START_POLL_S, self.try_start)
         self.start_poll_slow = False
