@@ -66,16 +66,15 @@ typecheck: setup
 layers: setup  # the import contracts in pyproject.toml (import-linter)
 	$(ENV) lint-imports --no-cache
 
-# The in-process tier on every core (pytest-xdist; each worker claims its own ROS domain in
-# test/conftest.py), then the process tier alone: its tests start whole stacks and time them.
+# Both tiers in one run on every core (pytest-xdist; each worker claims its own ROS domain in
+# test/conftest.py), a module per worker at a time, the process tier's modules first.
 unit: setup
-	$(ENV) python -m pytest -q -n auto --dist loadfile -m "not processes" test
-	$(ENV) python -m pytest -q -m processes test
+	$(ENV) python -m pytest -q -n auto --dist loadfile --no-loadscope-reorder test
 
 test: lint typecheck layers unit
 
 test-inproc: setup  # the in-process tier: no node or launcher started as a process
-	$(ENV) python -m pytest -q -n auto --dist loadfile -m "not processes" test
+	$(ENV) python -m pytest -q -n auto --dist loadfile --no-loadscope-reorder -m "not processes" test
 
 test-processes: setup  # the process tier: signals, kill -9, restarts, domains, executables
 	$(ENV) python -m pytest -q -m processes test

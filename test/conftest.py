@@ -147,10 +147,27 @@ PROCESS_TIER_MODULES = {
 }  # fmt: skip
 
 
+#: the in-process tier's longest module (``make paper --quick``, about 90 s), started among the
+#: first when both tiers share the workers (``make unit``)
+LONGEST_INPROC_MODULES = {"test_paper.py"}
+
+
+def _in_process_tier(item) -> bool:
+    return "launch" not in getattr(item, "fixturenames", ()) and (
+        item.path.name not in PROCESS_TIER_MODULES
+    )
+
+
 def pytest_collection_modifyitems(config, items):
+    """Mark the process tier, and run its modules first (then the longest in-process one): with
+    ``--dist loadfile --no-loadscope-reorder`` the workers take whole modules in this order, so
+    the long ones start early and the many short ones fill in at the end."""
     for item in items:
-        if "launch" in getattr(item, "fixturenames", ()) or item.path.name in PROCESS_TIER_MODULES:
+        if not _in_process_tier(item):
             item.add_marker(pytest.mark.processes)
+    items.sort(
+        key=lambda item: (_in_process_tier(item), item.path.name not in LONGEST_INPROC_MODULES)
+    )  # stable: within a module, tests keep their order
 
 
 @pytest.hookimpl(wrapper=True, tryfirst=True)
