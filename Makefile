@@ -66,13 +66,13 @@ typecheck: setup
 layers: setup  # the import contracts in pyproject.toml (import-linter)
 	$(ENV) lint-imports --no-cache
 
-# Both tiers in one run (pytest-xdist; each worker claims its own ROS domain in test/conftest.py),
-# a module per worker at a time, the process tier's modules first. One worker more than cores:
-# the process tier's tests spend part of their time waiting (discovery, signals, a stopped
-# recorder): in a fresh-clone CI on a 2-core machine the run took 816 s with 2 workers and
-# 714 s with 3, both all passed.
+# Both tiers in one run on every core (pytest-xdist; each worker claims its own ROS domain in
+# test/conftest.py), a module per worker at a time, the process tier's modules first. One worker
+# more than cores was faster (714 s against 816 s of pytest in fresh-clone CI on 2 cores) but
+# starved the stacks: in one of three runs a tool missed its 10 s discovery wait and a
+# killed-and-restarted controller's run lost 195 joint states (docs/reliability.md).
 unit: setup
-	$(ENV) python -m pytest -q -n $$(( $$(nproc) + 1 )) --dist loadfile --no-loadscope-reorder test
+	$(ENV) python -m pytest -q -n auto --dist loadfile --no-loadscope-reorder test
 
 test: lint typecheck layers unit
 

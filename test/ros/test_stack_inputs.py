@@ -68,7 +68,9 @@ def test_every_push_and_a_lambda_change_are_in_the_bag_and_the_analysis(tmp_path
         c = _tool("push", "--impulse", "0.01", "--at-step", "0")
         assert c.returncode == 3 and "already passed" in c.stderr, c
         ros_graph.spin_until(lambda: max(seen) >= at + 4, 240, "rejecting the push")
-        lam = _tool("param", "set", "/walker/dclf_controller", "lambda", "0.2")
+        # the tool's own discovery of the node gets a minute: under load (the suite on every
+        # core beside this 1 kHz stack) it once missed the default 10 s
+        lam = _tool("param", "set", "/walker/dclf_controller", "lambda", "0.2", "--timeout", "60")
         assert lam.returncode == 0, lam.stdout + lam.stderr
         # the new lambda is in force from the next command on; the tool's own start takes a
         # few steps of this walk (one took six), so the steps to walk at it are counted from
