@@ -66,13 +66,13 @@ typecheck: setup
 layers: setup  # the import contracts in pyproject.toml (import-linter)
 	$(ENV) lint-imports --no-cache
 
-# Both tiers in one run on every core (pytest-xdist; each worker claims its own ROS domain in
-# test/conftest.py), a module per worker at a time, the process tier's modules first. One worker
-# more than cores was faster (714 s against 816 s of pytest in fresh-clone CI on 2 cores) but
-# starved the stacks: in one of three runs a tool missed its 10 s discovery wait and a
-# killed-and-restarted controller's run lost 195 joint states (docs/reliability.md).
+# The in-process tier on every core (pytest-xdist; each worker claims its own ROS domain in
+# test/conftest.py), then the process tier alone. Both tiers in one run on every core was
+# 3-5 minutes faster, but 2 of 5 fresh-clone CI runs failed tests whose stacks were starved
+# (docs/reliability.md, "A controller killed under load"; docs/testing.md).
 unit: setup
-	$(ENV) python -m pytest -q -n auto --dist loadfile --no-loadscope-reorder test
+	$(ENV) python -m pytest -q -n auto --dist loadfile --no-loadscope-reorder -m "not processes" test
+	$(ENV) python -m pytest -q -m processes test
 
 test: lint typecheck layers unit
 

@@ -147,8 +147,8 @@ PROCESS_TIER_MODULES = {
 }  # fmt: skip
 
 
-#: the in-process tier's longest module (``make paper --quick``, about 90 s), started among the
-#: first when both tiers share the workers (``make unit``)
+#: the in-process tier's longest module (``make paper --quick``, about 90 s), started first so
+#: that the many short modules fill in at the end
 LONGEST_INPROC_MODULES = {"test_paper.py"}
 
 
@@ -159,9 +159,9 @@ def _in_process_tier(item) -> bool:
 
 
 def pytest_collection_modifyitems(config, items):
-    """Mark the process tier, and run its modules first (then the longest in-process one): with
-    ``--dist loadfile --no-loadscope-reorder`` the workers take whole modules in this order, so
-    the long ones start early and the many short ones fill in at the end."""
+    """Mark the process tier, and order the modules: the process tier's first, then the longest
+    in-process one. With ``--dist loadfile --no-loadscope-reorder`` the workers take whole
+    modules in this order (xdist's own order, by test count, started test_paper.py last)."""
     for item in items:
         if not _in_process_tier(item):
             item.add_marker(pytest.mark.processes)
