@@ -70,9 +70,9 @@ layers: setup  # the import contracts in pyproject.toml (import-linter)
 # test/conftest.py), then the process tier alone. Both tiers in one run on every core was
 # 3-5 minutes faster, but 2 of 5 fresh-clone CI runs failed tests whose stacks were starved
 # (docs/reliability.md, "A controller killed under load"; docs/testing.md).
-unit: setup
-	$(ENV) python -m pytest -q -n auto --dist loadfile --no-loadscope-reorder -m "not processes" test
-	$(ENV) python -m pytest -q -m processes test
+unit: setup  # the two tiers' own targets, one after the other (not prerequisites: make -j)
+	$(MAKE) --no-print-directory test-inproc
+	$(MAKE) --no-print-directory test-processes
 
 test: lint typecheck layers unit
 
