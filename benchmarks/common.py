@@ -14,7 +14,7 @@ PYTHON = sys.executable
 FINISHED = re.compile(
     r"finished \((?P<why>[^)]*)\): (?P<steps>\d+) steps, (?P<ticks>\d+) ticks, "
     r"(?P<sim>[\d.]+) s of sim in (?P<wall>[\d.]+) s wall "
-    r"\(real-time factor (?P<rtf>[\d.]+)\)(?:, (?P<late>\d+) late)?"
+    r"\(real-time factor (?P<rtf>[\d.]+)\)(?:, (?P<late>\d+) late ticks \((?P<late_event>\d+) of)?"
 )
 
 

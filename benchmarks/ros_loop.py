@@ -15,6 +15,8 @@ from pathlib import Path
 
 from common import PYTHON, ROOT, run_stack, scenario
 
+from walker_ros.core.sim.lockstep import LATE_AFTER_EVENT_TICKS
+
 WALK = "name: bench\nsteps: {steps}\nslope: 0.009\nreference: fixed\ncontrol: dclf\n"
 
 
@@ -202,5 +204,11 @@ def realtime(report, steps: int = 100) -> None:
             "no target (reported)" if target is None else f"{target:.1%} (target)",
             frac / 0.001 if frac else 0.0,
             True if target is None else (frac <= target if target == 0 else frac < target),
-            f"{steps} steps, composed, real-time factor {float(r['rtf']):.3f}, {wall:.0f} s",
+            f"{steps} steps, composed, real-time factor {float(r['rtf']):.3f}, {wall:.0f} s"
+            + (
+                f"; {r['late_event']} of the late ticks within {LATE_AFTER_EVENT_TICKS} ticks "
+                "after a mid-stance or strike (the step's handlers on the loop's executor)"
+                if late
+                else ""
+            ),
         )

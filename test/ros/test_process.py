@@ -184,6 +184,51 @@ def test_a_node_that_is_not_stuck_ends_at_once_and_quietly(tmp_path):
     assert took < 3, took
 
 
+IDLE_NODE = """
+import sys
+from walker_ros.ros import process
+from walker_ros.ros.node_base import WalkerNode
+
+process.SPIN_BACKSTOP_S = 3600.0  # the spin loop's own timeout cannot end it
+
+
+class Idle(WalkerNode):
+    STOP_GRACE_S = 2.0
+    DIAGNOSTICS_PERIOD_S = 3600.0  # nor can a timer: nothing wakes the executor but the signal
+
+    def __init__(self):
+        super().__init__("idle_test_node")
+        print("spinning", flush=True)
+
+
+sys.exit(process.run_node(Idle, "idle_test_node"))
+"""
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
+def test_a_signal_wakes_an_idle_spin_loop_that_nothing_else_would_wake(tmp_path, sig):
+    """The spin loop waits SPIN_BACKSTOP_S per spin_once; the stop watch wakes the executor (a
+    one-shot timer it starts), so an idle node ends cleanly. Without the wake the watch would end
+    it after STOP_GRACE_S with STOP_HUNG - what the status tells apart, not a time."""
+    script = tmp_path / "idle_node.py"
+    script.write_text(IDLE_NODE)
+    proc = subprocess.Popen(
+        [PYTHON, str(script)], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, cwd=ROOT
+    )
+    try:
+        assert proc.stdout is not None
+        assert proc.stdout.readline().strip() == "spinning"
+        time.sleep(0.5)  # in the spin loop
+        proc.send_signal(sig)
+        out, _ = proc.communicate(timeout=60)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    assert proc.returncode == exit_codes.OK, out
+    assert "did not end" not in out, out
+
+
 def test_every_exit_status_is_distinct_and_in_the_documented_table():
     codes = [v for k, v in vars(exit_codes).items() if k.isupper() and isinstance(v, int)]
     assert len(codes) == len(set(codes)) and set(codes) == set(exit_codes.DESCRIPTIONS)

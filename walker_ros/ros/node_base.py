@@ -8,6 +8,7 @@ Running a node (its process: start, signals, the launcher watch, the executor) i
 from __future__ import annotations
 
 import importlib
+import inspect
 import time
 from collections import Counter
 from collections.abc import Callable
@@ -272,7 +273,7 @@ class WalkerNode(SimTimeNode):
     def wall_timer(self, period_s: float, callback: Callable[[], None]):
         """A timer on the steady clock: it runs whether or not /clock is being published (the
         nodes use sim time for stamps, but timeouts, flushing and diagnostics are wall-clock)."""
-        return self.create_timer(period_s, callback, clock=self._steady)
+        return self.create_timer(period_s, _without_timer_info(callback), clock=self._steady)
 
     # -- output -------------------------------------------------------------------------------
     def publisher(self, msg_type, topic: str, profile) -> CountingPublisher:
@@ -634,3 +635,18 @@ class WalkerNode(SimTimeNode):
 
     def on_shutdown(self) -> None:
         """Called once after spinning ends (SIGINT, SIGTERM, or exit_code set)."""
+
+
+def _without_timer_info(callback: Callable[[], None]) -> Callable[[], None]:
+    """``callback`` as a function that carries its (empty) signature. On every call of a timer
+    rclpy looks with ``inspect.signature`` for a ``TimerInfo`` parameter to fill in; for a bound
+    method that takes 14 us, for a function with ``__signature__`` 2.5 us (measured here) - at
+    1 kHz the sim's realtime timer paid it on every control tick, and it was the largest part of
+    an idle node's Python time (py-spy)."""
+
+    def call() -> None:
+        callback()
+
+    call.__signature__ = inspect.Signature()  # type: ignore[attr-defined]
+    call.__name__ = getattr(callback, "__name__", "timer")
+    return call

@@ -42,11 +42,12 @@ def run_nodes(
     executor and spin until every node has set ``exit_code`` or a signal arrives.
 
     ``cli_args``: the ``--ros-args`` each component is built with (None: the process's command
-    line, as for one node). SIGINT and SIGTERM stop the loop within 0.25 s; a node class with
-    ``DRAIN_S > 0`` (the recorder) first keeps taking queued messages for ``DRAIN_S`` seconds, so
-    nothing already sent is lost. Then each node's ``on_shutdown`` runs, those that drain last.
-    The status: the first node's (the simulator's, in a container that holds it) unless another
-    node failed (not 0 and not DATA_LOST), whose status it then is.
+    line, as for one node). SIGINT and SIGTERM stop the loop at once (``_StopSignals`` wakes
+    the executor); a node class with ``DRAIN_S > 0`` (the recorder) first keeps taking queued
+    messages for ``DRAIN_S`` seconds, so nothing already sent is lost. Then each node's
+    ``on_shutdown`` runs, those that drain last. The status: the first node's (the simulator's,
+    in a container that holds it) unless another node failed (not 0 and not DATA_LOST), whose
+    status it then is.
     """
     args = sys.argv if argv is None else argv
     if "-h" in args[1:] or "--help" in args[1:]:
@@ -92,7 +93,15 @@ def run_nodes(
         node.get_logger().info("ready" + (f": {details}" if details else ""))
         executor.add_node(node)
     if nodes:
-        wait = 0.25  # how soon a signal is noticed
+        # The loop below ends on a node's exit_code (set in a callback: spin_once returns after
+        # it) or on a signal, whose watch thread wakes the executor by starting this one-shot
+        # timer (neither executor's wake() ends a spin_once, nor does the EventsExecutor take
+        # guard conditions); the timeout is only a backstop (a loop that woke four times a
+        # second for nothing was part of every idle node's CPU).
+        wake = nodes[0][0].wall_timer(1e-3, lambda: wake.cancel())
+        wake.cancel()
+        stop.wake = wake.reset
+        wait = SPIN_BACKSTOP_S
         crashed = False
         try:
             while rclpy.ok() and stop.signum is None and any(n.exit_code is None for n, _ in nodes):
@@ -110,6 +119,7 @@ def run_nodes(
             traceback.print_exc()
             crashed = True
         finally:
+            stop.wake = None
             codes = _shut_down(nodes)
             code = exit_codes.CRASH if crashed else _combined(codes, nodes)
             stop.work_done(code)
@@ -176,6 +186,8 @@ TEARDOWN_GRACE_S = 2.0
 GIL_HUNG_EXTRA_S = 2.0
 #: what ``_StopSignals.work_done`` writes to the wake-up socket (signal numbers start at 1)
 WORK_DONE_BYTE = b"\x00"
+#: the spin loop's timeout: only a backstop, a signal wakes the executor at once
+SPIN_BACKSTOP_S = 2.0
 
 
 class _StopSignals:
@@ -219,6 +231,8 @@ class _StopSignals:
         self._sockets: tuple | None = None  # the wake-up socket pair, once installed
         self._signal_armed = False  # the GIL-free backstop set for the first signal
         self._exit_timer = ExitTimer()
+        #: wakes run_nodes' spin loop (a guard condition's trigger), once the executor exists
+        self.wake: Callable[[], None] | None = None
 
     def install(self) -> None:
         import socket
@@ -306,7 +320,17 @@ class _StopSignals:
             self._arm_for_signal()  # the main thread may be in a C call: its handler waits
             if self.signum is None:
                 self.signum = got[0]
+            self._wake_loop()
         self._force()  # unless the process ended first (this thread is a daemon)
+
+    def _wake_loop(self) -> None:
+        """Make the spin loop look at ``signum`` now (its handler, too, runs only once the main
+        thread is back in Python)."""
+        if self.wake is not None:
+            try:
+                self.wake()
+            except Exception:  # the loop is already ending and its guard condition gone
+                pass
 
     def _force(self) -> None:
         import faulthandler

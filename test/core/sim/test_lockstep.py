@@ -684,6 +684,26 @@ def test_late_ticks_are_counted_per_step_in_the_next_mid_stance(planner):
     assert n_late > 0 and after >= 0 and proto.late_ticks == mids[1].late_ticks_last_step
 
 
+def test_late_ticks_just_after_a_mid_stance_or_strike_are_counted_apart():
+    """Where late ticks come from (make bench): those within LATE_AFTER_EVENT_TICKS after a
+    mid-stance or a strike, when the step's handlers run, are counted apart."""
+    from walker_ros.core.sim.lockstep import LATE_AFTER_EVENT_TICKS as W
+
+    # late only mid-swing, far from mid-stance 0 and the strike: none is after an event
+    _, _, n_late, proto, _ = _realtime_step(lambda tick: tick in (30, 50, 70))
+    assert n_late == 3 and proto.late_ticks == 3 and proto.late_ticks_after_event == 0
+    # the first ticks after mid-stance 0, then every tick after the strike goes unanswered
+    _, _, n_late, proto, out = _realtime_step(lambda tick: 1 <= tick <= 3)
+    assert n_late == 3 and proto.late_ticks_after_event == 3
+    strike_tick = proto.event_tick
+    for _ in range(3 * W):
+        proto.realtime_tick()
+    last = _of(out, TickOut)[-1].request.tick
+    assert last - strike_tick > W  # the walk went on past the window, unanswered
+    assert proto.late_ticks == n_late + (last - strike_tick)  # each tick since the strike
+    assert proto.late_ticks_after_event == 3 + W + 1
+
+
 PUSHED = {"disturbances": [{"step": 0, "impulse": 0.02}]}  # off the gait: the swing must work
 
 

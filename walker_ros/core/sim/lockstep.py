@@ -92,6 +92,10 @@ WAIT_COMMAND = "command"
 WAIT_RECORDER = "recorder"
 WAIT_PUSH_OFF = "push_off"
 DONE = "done"
+#: realtime: a late tick this many ticks or fewer after a mid-stance or a strike is counted as
+#: one after a step event too (``late_ticks_after_event``): the step's handlers - estimator,
+#: supervisor, DCLF, the swing plan - run then, on the loop's executor when it is composed
+LATE_AFTER_EVENT_TICKS = 5
 
 
 class Rejected(ValueError):
@@ -257,6 +261,8 @@ class SimProtocol:
         self.rt_plan: tuple[int, float, SwingReference] | None = None
         self.rt_mid: tuple[int, float, WalkerState] | None = None
         self.late_ticks_step = 0
+        self.late_ticks_after_event = 0  # of late_ticks: those just after a mid-stance or strike
+        self.event_tick = -LATE_AFTER_EVENT_TICKS - 1  # the tick of the last one
         self.impulse_per_step: dict[int, float] = {}  # total |impulse| accepted, by step
         self.recorded_tick = 0
         self.recorder_ready = False  # the recorder's first report
@@ -323,6 +329,8 @@ class SimProtocol:
                 sim = self.runner.sim
                 if t is None or t[0] != self.req.tick:  # no answer for this tick yet: late
                     self.late_ticks += 1
+                    if self.req.tick - self.event_tick <= LATE_AFTER_EVENT_TICKS:
+                        self.late_ticks_after_event += 1
                     self.late_ticks_step += 1
                     self.tau = self.late_tick_torque(self.req)
                 elif t[1:3] != (sim.step, sim.phase is Phase.TO_STRIKE):
@@ -402,6 +410,8 @@ class SimProtocol:
     # -- what the simulator reports -----------------------------------------------------------
     def _handle(self, reports) -> None:
         for rep in reports:
+            if isinstance(rep, MidStanceReport | StrikeReport):
+                self.event_tick = self.runner.next_tick
             if isinstance(rep, MidStanceReport):
                 self._settle_requests(rep.event.time)
                 self._mid_stance(rep)
@@ -485,6 +495,7 @@ class SimProtocol:
                 reason = f"the run ended ({why}) before mid-stance {step}"
                 self.emit(DisturbanceOutcome(rid, DROPPED, impulse, True, step, t, reason))
         self.counters["late ticks"] = self.late_ticks
+        self.counters["late ticks just after a mid-stance or strike"] = self.late_ticks_after_event
         self.counters["late step commands"] = self.late_commands
         if self.p.push_off_at_contact:
             self.counters["late push-off answers"] = self.late_push_offs

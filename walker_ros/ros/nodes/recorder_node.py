@@ -113,7 +113,6 @@ class RecorderNode(WalkerNode):
         self.progress_sent_ns = -1
         self.ready_reported = False
         self.clocks_since_progress = 0
-        self.wall_timer(0.5, self.report)
         # How many writers the reader of each recorded topic has matched, on every change (looked
         # at twice a second): sim_node walks only once these cover every writer of
         # the nodes it waits for in its own graph. Its graph cannot show whether another node's
@@ -129,8 +128,16 @@ class RecorderNode(WalkerNode):
                 continue
             self.start_recording(topic, type_name, [self._offered(profile)], profile)
         self.discover()
-        self.wall_timer(p["discovery_period_s"], self.discover)
-        self.wall_timer(p["flush_period_s"], self.flush_if_due)
+        # One housekeeping timer, not one per chore: a timer's wake-up of an idle node costs
+        # more than these chores (make bench, idle line). It runs at the shortest period and does
+        # each chore when it is due.
+        now = time.monotonic()
+        self.chores = [
+            [self.REPORT_PERIOD_S, self.report, now],
+            [p["discovery_period_s"], self.discover, now],
+            [p["flush_period_s"], self.flush_if_due, now],
+        ]
+        self.wall_timer(min(c[0] for c in self.chores), self.housekeeping)
         how = (
             f" (shared-memory health check {transport.RECORDER_SHM_HEALTH_CHECK_MS // 1000} s)"
             if transport.recorder_profile_in_force()
@@ -296,6 +303,20 @@ class RecorderNode(WalkerNode):
             self.flush()
             self.last_flush_sim_ns = ns
 
+    #: how often the matched writers and the recorded sim time are reported if they changed
+    REPORT_PERIOD_S = 0.5
+
+    def housekeeping(self) -> None:
+        """Each chore of ``self.chores`` whose period has passed since it last ran (a timer tick
+        a little early still counts: periods are met to within 1 % of the shortest)."""
+        now = time.monotonic()
+        slack = 0.01 * min(c[0] for c in self.chores)
+        for chore in self.chores:
+            period, fn, last = chore
+            if now - last >= period - slack:
+                chore[2] = now
+                fn()
+
     def report(self) -> None:
         """Twice a second: the matched writers (if they changed) and the progress."""
         self.publish_matched()
@@ -340,7 +361,8 @@ class RecorderNode(WalkerNode):
         )
 
     def flush_if_due(self) -> None:
-        if time.monotonic() - self.last_flush_wall >= self.p["flush_period_s"]:
+        # a chore run up to 1 % early still flushes (else the period would double)
+        if time.monotonic() - self.last_flush_wall >= 0.99 * self.p["flush_period_s"]:
             self.flush()
 
     def flush(self) -> None:

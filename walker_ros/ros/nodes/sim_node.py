@@ -37,9 +37,7 @@ from walker_ros.core.dynamics.kinematics import FootTrack, pose
 from walker_ros.core.sim.closed_loop import LoopConfig, initial_simulator
 from walker_ros.core.sim.hybrid_sim import FallEvent
 from walker_ros.core.sim.lockstep import (
-    DisturbanceOutcome as CoreOutcome,
-)
-from walker_ros.core.sim.lockstep import (
+    LATE_AFTER_EVENT_TICKS,
     Finished,
     MidStanceOut,
     Note,
@@ -49,6 +47,9 @@ from walker_ros.core.sim.lockstep import (
     Resend,
     SimProtocol,
     TickOut,
+)
+from walker_ros.core.sim.lockstep import (
+    DisturbanceOutcome as CoreOutcome,
 )
 from walker_ros.core.sim.runner import ContactReport, SimRunner, StrikeReport
 from walker_ros.core.sim.sensors import SensorModel
@@ -375,7 +376,12 @@ class SimNode(WalkerNode):
         self.get_logger().info(
             f"finished ({out.why}): {self.proto.last_mid_step} steps, {runner.next_tick} ticks, "
             f"{sim_s:.2f} s of sim in {wall:.2f} s wall (real-time factor {sim_s / wall:.2f})"
-            + (f", {self.proto.late_ticks} late ticks" if realtime else "")
+            + (
+                f", {self.proto.late_ticks} late ticks ({self.proto.late_ticks_after_event} of "
+                f"them within {LATE_AFTER_EVENT_TICKS} ticks after a mid-stance or strike)"
+                if realtime
+                else ""
+            )
         )
         if out.code == 0:
             self.diag_level, self.diag_message = DiagnosticStatus.OK, f"finished: {out.why}"
