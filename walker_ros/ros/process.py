@@ -231,7 +231,7 @@ class _StopSignals:
         self._sockets: tuple | None = None  # the wake-up socket pair, once installed
         self._signal_armed = False  # the GIL-free backstop set for the first signal
         self._exit_timer = ExitTimer()
-        #: wakes run_nodes' spin loop (a guard condition's trigger), once the executor exists
+        #: wakes run_nodes' spin loop (a one-shot timer's reset), once the executor exists
         self.wake: Callable[[], None] | None = None
 
     def install(self) -> None:
@@ -329,7 +329,7 @@ class _StopSignals:
         if self.wake is not None:
             try:
                 self.wake()
-            except Exception:  # the loop is already ending and its guard condition gone
+            except Exception:  # the loop is already ending and its timer gone
                 pass
 
     def _force(self) -> None:
