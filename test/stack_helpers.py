@@ -4,12 +4,41 @@ reader that uses only the schemas embedded in the bag)."""
 from __future__ import annotations
 
 import subprocess
+import time
+from collections.abc import Callable, Iterable
 from pathlib import Path
 
 import yaml
 from conftest import ROOT
 
 STACK = ROOT / "scripts" / "walker_stack.sh"
+
+
+def poll_until(
+    predicate: Callable[[], bool],
+    timeout: float,
+    what: str,
+    alive: Iterable[subprocess.Popen] = (),
+    detail: Callable[[], str] | None = None,
+    period_s: float = 0.05,
+) -> None:
+    """Sleep until ``predicate()`` holds, for waits with no ROS graph to spin (files, logs,
+    processes; with one, ``Graph.spin_until``). Fails naming ``what`` after ``timeout`` seconds,
+    or at once when a process of ``alive`` has ended (then it cannot come true); ``detail()`` is
+    added to the message (what the processes printed)."""
+    alive = list(alive)
+    deadline = time.monotonic() + timeout
+    while not predicate():
+        ended = [p for p in alive if p.poll() is not None]
+        if ended or time.monotonic() > deadline:
+            why = (
+                f"{ended[0].args[0]} ended with status {ended[0].returncode}"
+                if ended
+                else f"timed out after {timeout} s"
+            )
+            more = f"\n{detail()}" if detail is not None else ""
+            raise AssertionError(f"{why} while waiting for {what}{more}")
+        time.sleep(period_s)
 
 
 def run_stack(

@@ -7,6 +7,7 @@ import struct
 from pathlib import Path
 
 from conftest import PYTHON
+from stack_helpers import poll_until
 
 
 def _socket_inodes(pid: int) -> set[str]:
@@ -88,8 +89,6 @@ def test_the_recorder_port_has_a_30_s_health_check_and_the_other_nodes_keep_1_s(
     process still maps (a writer keeps every port it pushed into open, as this session's graph
     node does for the nodes of earlier tests) is reopened as it is by the next participant of
     that port id. The pair therefore walks in a domain nobody holds (docs/reliability.md)."""
-    import time
-
     from ament_index_python.packages import get_package_prefix
 
     from walker_ros.cli.run_domain import claim_free_domain
@@ -98,11 +97,14 @@ def test_the_recorder_port_has_a_30_s_health_check_and_the_other_nodes_keep_1_s(
     exe = f"{get_package_prefix('walker_ros')}/lib/walker_ros/recorder_node"
     pub = launch("publisher", [PYTHON, "-m", "helpers.publish_all"], env=env)
     rec = launch("recorder", [exe, "--ros-args", "-p", f"bag_path:={tmp_path / 'bag'}"], env=env)
-    deadline = time.monotonic() + 60
-    while not ("ready" in rec.output() and _shm_ports(rec.pid) and _shm_ports(pub.pid)):
-        assert time.monotonic() < deadline, rec.output() + pub.output()
-        assert rec.proc.poll() is None and pub.proc.poll() is None, rec.output() + pub.output()
-        time.sleep(0.1)
+    poll_until(
+        lambda: "ready" in rec.output() and _shm_ports(rec.pid) and _shm_ports(pub.pid),
+        60,
+        "the recorder ready and both shared-memory ports mapped",
+        [rec.proc, pub.proc],
+        lambda: rec.output() + pub.output(),
+        0.1,
+    )
     assert "(shared-memory health check 30 s)" in rec.output()
     mine, theirs = _shm_ports(rec.pid), _shm_ports(pub.pid)
     assert any(_health_check_ms(p) == {30000} for p in mine), {p: _health_check_ms(p) for p in mine}

@@ -15,6 +15,7 @@ from stack_helpers import (
     make_overlay,
     metadata_counts,
     node_cmd,
+    poll_until,
     read_topics,
     read_topics_tolerant,
     run_stack,
@@ -368,7 +369,6 @@ def test_killed_controllers_fall_back_and_resume_when_restarted(tmp_path, launch
 
 def test_nodes_end_with_a_killed_launcher_and_the_bag_is_closed(tmp_path, ros_graph):
     """Issue 17.3: kill -9 of the launcher left five nodes running and the bag open."""
-    import time
 
     from walker_msgs.msg import MidStance
 
@@ -387,10 +387,13 @@ def test_nodes_end_with_a_killed_launcher_and_the_bag_is_closed(tmp_path, ros_gr
         assert len(nodes) == 6, "\n".join(nodes.values())
         os.kill(proc.pid, signal.SIGKILL)
         proc.wait(10)
-        deadline = time.monotonic() + 15.0
-        while time.monotonic() < deadline and any(running(p) for p in nodes):
-            time.sleep(0.2)
-        left = {p: c for p, c in nodes.items() if running(p)}
+        poll_until(
+            lambda: not any(running(p) for p in nodes),
+            15.0,
+            "every node to end after the launcher was killed",
+            detail=lambda: f"still running: { {p: c for p, c in nodes.items() if running(p)} }",
+            period_s=0.2,
+        )
     finally:
         # the nodes too: once the launcher is killed they are no longer its descendants, and one
         # left running in the session's domain spoiled every later stack test of the session
@@ -400,7 +403,6 @@ def test_nodes_end_with_a_killed_launcher_and_the_bag_is_closed(tmp_path, ros_gr
         if proc.poll() is None:
             proc.kill()
         proc.wait()
-    assert not left, f"still running after the launcher was killed: {left}"
     info = _walker_bag("info", tmp_path / "bag")
     assert info.returncode == 0, info.stdout + info.stderr
     assert "complete, every CRC checks" in info.stdout
@@ -436,10 +438,12 @@ def _stop_the_recorder(tmp_path, seconds: float):
     sim_log_path = tmp_path / "bag.logs" / "sim.log"
     proc = start_stack(bag, scn, env_extra={"ROS_DOMAIN_ID": str(claim_free_domain(probe=True))})
     try:
-        deadline = time.monotonic() + 120
-        while not (sim_log_path.exists() and "step 15/300:" in sim_log_path.read_text()):
-            assert time.monotonic() < deadline and proc.poll() is None, "the run reaching step 15"
-            time.sleep(0.05)
+        poll_until(
+            lambda: sim_log_path.exists() and "step 15/300:" in sim_log_path.read_text(),
+            120,
+            "the run reaching step 15",
+            [proc],
+        )
         recs = [p for p, c in descendants(proc.pid).items() if "/recorder_node " in c]
         assert len(recs) == 1, recs
         os.kill(recs[0], signal.SIGSTOP)

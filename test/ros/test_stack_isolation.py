@@ -9,13 +9,13 @@ from __future__ import annotations
 import os
 import re
 import subprocess
-import time
 
 import pytest
 from conftest import PYTHON, ROOT
 from stack_helpers import (
     STACK,
     assert_walked_its_own_run,
+    poll_until,
     read_topics,
     rejected_by,
     write_scenario,
@@ -107,10 +107,8 @@ def test_two_launchers_given_one_bag_the_second_stops_and_nothing_is_overwritten
     first = _launch(bag, scn_a, _env_as_a_user())
     # the second starts once the first has claimed the bag: a fixed 0.3 s head start was not
     # enough under load (the second's mkdir came first, and the first was refused)
-    deadline = time.monotonic() + 60
-    while not (tmp_path / "bag.logs").is_dir() and first.poll() is None:
-        assert time.monotonic() < deadline, "the first launcher never claimed the bag"
-        time.sleep(0.01)
+    claimed = (tmp_path / "bag.logs").is_dir
+    poll_until(claimed, 60, "the first launcher to claim the bag", [first], period_s=0.01)
     second = _launch(bag, scn_b, _env_as_a_user())
     out_b = _finish(second)
     out_a = _finish(first)
@@ -141,10 +139,8 @@ def test_walker_push_joins_a_run_by_its_bag_and_does_not_reach_it_from_elsewhere
     bag = tmp_path / "bag"
     proc = _launch(bag, scn, _env_as_a_user(WALKER_STACK_EXTRA_PARAMS=str(rate)))
     try:
-        deadline = time.monotonic() + 300
-        while not (tmp_path / "bag.logs" / "ros_domain_id").exists():
-            assert time.monotonic() < deadline and proc.poll() is None
-            time.sleep(0.1)
+        domain_file = tmp_path / "bag.logs" / "ros_domain_id"
+        poll_until(domain_file.exists, 300, "the launcher's domain file", [proc], None, 0.1)
 
         def push(*args: str) -> subprocess.CompletedProcess:
             return subprocess.run(
