@@ -471,7 +471,11 @@ def _stop_the_recorder(tmp_path, seconds: float):
     # the run's end, reached the recorder - failed here without saying what the launcher said)
     assert sent["/clock"] == len(clock_s) + lost.get("/clock", 0), out
     assert sent["/walker/joint_states"] == len(js_s) + lost.get("/walker/joint_states", 0), out
-    sim = diagnostics_values(got["/diagnostics"], "/walker/sim")[-1]
+    reports = diagnostics_values(got["/diagnostics"], "/walker/sim")
+    sim = reports[-1]
+    # (twice in CI the sim held for the whole stop and counted no stall: say what it reported,
+    # in order, with the launcher's output - docs/reliability.md)
+    assert "recorder stalls" in sim, f"no recorder stall: the sim's reports {reports}\n{out}"
     assert int(sim["recorder stalls"]) == 1, out  # the sim walked on once, and paced again:
     assert "the recorder makes progress again" in out
     return proc, out, bag, lost
