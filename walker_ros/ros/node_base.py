@@ -191,6 +191,10 @@ class WalkerNode(SimTimeNode):
             return
         self.run_end = (int(msg.status), str(msg.reason)[:200])
         self.run_end_ticks = int(msg.ticks)
+        # the node's last counters now, while the recorder still takes them: the 1 s diagnostics
+        # timer missed what came in a run's last second (a fast 12-step run ended 0.5 s after
+        # the bad messages of test_bad_messages_..., and their rejections were never reported)
+        self.publish_diagnostics()
         if not self.p["exit_on_run_end"]:
             self.get_logger().info(
                 f"the run ended ({self.run_end[1]}, status {self.run_end[0]}); staying "
