@@ -69,13 +69,18 @@ def main(argv: list[str] | None = None) -> int:
     from rclpy.parameter import Parameter
     from walker_msgs.msg import Disturbance, DisturbanceOutcome
 
-    from walker_ros.ros import qos
+    from walker_ros.ros import qos, shm_ports
 
-    rclpy.init(args=[sys.argv[0], *ros_args])
     # sim time like every node of the stack: the request is stamped on the sim's clock
     from walker_ros.ros.rclpy_compat import SimTimeNode
 
-    node = SimTimeNode("walker_push", parameter_overrides=[Parameter("use_sim_time", value=True)])
+    # It finds the simulator by its node name: its participant must not take a killed one's port
+    # that a live writer still maps, or the node names never reach it (shm_ports)
+    with shm_ports.claim_stale_ports():
+        rclpy.init(args=[sys.argv[0], *ros_args])
+        node = SimTimeNode(
+            "walker_push", parameter_overrides=[Parameter("use_sim_time", value=True)]
+        )
     request_id = random.SystemRandom().getrandbits(63) | 1  # never 0 (0: "no id")
     answers: list = []
     try:

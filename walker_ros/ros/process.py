@@ -20,7 +20,7 @@ from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.signals import SignalHandlerOptions
 
 from walker_ros import exit_codes
-from walker_ros.ros import ownership, transport
+from walker_ros.ros import ownership, shm_ports, transport
 from walker_ros.ros.exit_timer import ExitTimer
 from walker_ros.ros.node_base import EXIT_CONFIG, EXIT_OK, WalkerNode
 from walker_ros.ros.params import ConfigError, set_command_line
@@ -65,9 +65,14 @@ def run_nodes(
         watch_launcher(prog)
         if all(getattr(f, "OWN_DDS_PROFILE", False) for f in factories):  # the recorder alone
             transport.use_recorder_profile()
+        # The ports of a killed participant that a live writer still pushes into are held until
+        # this process's participant exists (made with the first node), so it takes others.
+        claim = shm_ports.claim_stale_ports()
         rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
         executor = make_executor()
     except Exception as exc:  # e.g. a --params-file that is missing or not YAML
+        if "claim" in locals():
+            claim.release()
         print(
             f"{prog}: cannot start: {exc}\n{prog}: check the --ros-args (and that every "
             "--params-file exists and is valid YAML)",
@@ -84,6 +89,12 @@ def run_nodes(
             code = EXIT_CONFIG
             break
         nodes.append((node, name))
+    claim.release()
+    if claim.ports and nodes:
+        nodes[0][0].get_logger().info(
+            f"shared-memory ports {', '.join(map(str, claim.ports))} are still mapped by a live "
+            "process, their listener gone: this participant took others (docs/reliability.md)"
+        )
     if code == EXIT_CONFIG:
         for node, _ in nodes:
             node.destroy_node()
