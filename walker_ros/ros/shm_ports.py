@@ -29,11 +29,15 @@ claims nothing.
 
 from __future__ import annotations
 
-import fcntl
 import os
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
+
+try:
+    import fcntl
+except ImportError:  # not a POSIX system: nothing is claimed
+    fcntl = None  # type: ignore[assignment]
 
 SHM_DIR = Path("/dev/shm")
 PROC_DIR = Path("/proc")
@@ -78,10 +82,7 @@ class StalePortClaim:
 
     def release(self) -> None:
         for fd in self._fds:
-            try:
-                fcntl.flock(fd, fcntl.LOCK_UN)
-            finally:
-                os.close(fd)
+            os.close(fd)  # closing the file lets its flock go
         self._fds.clear()
 
     def __enter__(self) -> StalePortClaim:
@@ -101,6 +102,8 @@ def claim_stale_ports(
     ``UNIQUE_FLOW_PORTS`` that a live process (not ``pid``, default this one) maps while no
     listener holds its lock."""
     claim = StalePortClaim()
+    if fcntl is None:
+        return claim
     if domain_id is None:
         text = os.environ.get("ROS_DOMAIN_ID", "").strip()
         domain_id = int(text) if text.isdigit() else 0  # rclpy refuses a bad one itself
