@@ -10,7 +10,7 @@ ENV := source scripts/env.sh &&
 MSG_SOURCES := $(shell find msg_defs -type f 2>/dev/null) cmake/fix_wheel_include_dirs.cmake
 PKG_SOURCES := setup.py setup.cfg package.xml resource/walker_ros $(wildcard config/*.yaml config/*.xml config/scenarios/*.yaml config/*.rviz config/foxglove/*.json launch/*.py)
 
-.PHONY: setup demo paper load test test-inproc test-processes lint typecheck layers unit bench docs clean help colcon-test
+.PHONY: setup demo paper robustness load test test-inproc test-processes lint typecheck layers unit bench docs clean help colcon-test
 
 help:
 	@echo "make setup  - create .venv, install pinned ROS 2 Kilted wheels and tools, build walker_msgs and walker_ros"
@@ -18,6 +18,7 @@ help:
 	@echo "make test   - lint, type check and all tests (set-up included)"
 	@echo "make test-inproc / test-processes - the in-process tier / the process tier alone"
 	@echo "make paper  - regenerate the paper's section-4 figures into out/paper/ with paper.md"
+	@echo "make robustness - the random-terrain statistics beyond the paper (docs/results.md)"
 	@echo "make load   - the 10-minute 1 kHz recording test (make test runs a 1-minute one)"
 	@echo "make bench  - benchmarks"
 	@echo "make docs   - rewrite the generated reference sections of docs/ from the code"
@@ -51,6 +52,10 @@ demo: setup
 
 paper: setup  # also copies the docs' figures and docs/results/paper_results.json, then regenerates docs/paper.md, docs/results.md
 	$(ENV) python scripts/paper.py --docs
+	$(ENV) walker_docs
+
+robustness: setup  # random terrain beyond the paper (8 terrains x 10,000 steps): docs/results/robustness_results.json, docs/results.md
+	$(ENV) python scripts/paper.py --robustness --docs
 	$(ENV) walker_docs
 
 load: setup  # the issue-6 load test at full length: 10 minutes of sim at 1 kHz (~7 min wall)

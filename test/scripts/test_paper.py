@@ -62,18 +62,46 @@ def test_make_paper_writes_every_figure_and_the_comparison(tmp_path):
     assert (tmp_path / "bifurcation.png").stat().st_size > 20000
     assert (tmp_path / "bifurcation.pdf").read_bytes()[:4] == b"%PDF"
     assert "ratios of successive period-doubling gaps" in md and "reference: long orbit" in md
-    for name in ("survival_lambda_0.5.png", "terrain.png", "energy.png"):
-        assert (tmp_path / "robustness" / name).stat().st_size > 20000, name
-    # the robustness section (quick: a coarse map and short terrains): the default walker never
-    # falls after a change in the band, the paper's does
+    assert (tmp_path / "robustness" / "survival_lambda_0.5.png").stat().st_size > 20000
+    assert not (tmp_path / "robustness" / "terrain.png").exists()  # make robustness's
+    # the robustness section (quick: a coarse map): the default walker never falls after a
+    # change in the band, the paper's does
     assert "## Robust walking on ground not yet measured" in md
     said = res.stdout + res.stderr  # the long runs show their progress
     assert "robustness: survival map, 30 of 30 chunks done" in said
-    assert "robustness: random terrain, 4 of 4 chunks done" in said
+    assert "random terrain" not in said
     rows = [line.split("|") for line in md.splitlines() if line.startswith("| robust | 0.5 |")]
     assert len(rows) == 2 and all(r[5].strip() == "0" for r in rows)
     eq21 = [line.split("|") for line in md.splitlines() if line.startswith("| eq21 | 0.5 |")]
     assert any(int(r[5]) > 0 for r in eq21)
+
+
+def test_make_robustness_writes_the_terrain_statistics_and_their_section(tmp_path):
+    """``make robustness`` (``--robustness``): the random terrains and the price in energy, in
+    robustness.md and its own results file, apart from the paper's."""
+    from walker_ros.analysis.paper.results import ROBUSTNESS_FILE, read_results
+
+    env = dict(os.environ, MPLBACKEND="Agg")
+    res = subprocess.run(
+        [PYTHON, "scripts/paper.py", "--robustness", "--quick", "--out", str(tmp_path)],
+        cwd=ROOT, env=env, capture_output=True, text=True, timeout=900,
+    )  # fmt: skip
+    assert res.returncode == 0, res.stdout[-3000:] + res.stderr[-3000:]
+    for name in ("terrain.png", "energy.png"):
+        assert (tmp_path / "robustness" / name).stat().st_size > 20000, name
+        assert (tmp_path / "robustness" / name.replace(".png", ".pdf")).exists(), name
+    assert (
+        not (tmp_path / "paper.md").exists()
+        and not (tmp_path / "fig05_steps_to_converge.png").exists()
+    )
+    md = (tmp_path / "robustness.md").read_text()
+    assert "## Random terrain and the price in energy" in md
+    assert "| 0 | robust | 2 |" in md and "Cost of transport on the paper scenarios" in md
+    rows, sections, quick = read_results(tmp_path / ROBUSTNESS_FILE)
+    assert quick and not rows and any("## Random terrain" in s for s in sections)
+    said = res.stdout + res.stderr
+    assert "robustness: random terrain, 4 of 4 chunks done" in said
+    assert "make robustness: wrote" in said
 
 
 #: the figures whose rows do not depend on the grids (scenario runs and closed forms): cheap to

@@ -325,6 +325,10 @@ def plot_survival(rows: list[tuple], path: Path, lambda_: float, max_change: flo
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+
+    from walker_ros.analysis import style
+
+    style.apply()  # the package's style whichever figure came before (make paper's, the sweep's)
     from matplotlib.colors import ListedColormap
     from matplotlib.patches import Patch
 
@@ -337,7 +341,7 @@ def plot_survival(rows: list[tuple], path: Path, lambda_: float, max_change: flo
     cmap = ListedColormap(["#d6604d", "#bababa", "#ffffff", "#2166ac"])
     fig, axes = plt.subplots(
         len(WALKERS), len(steps), figsize=(3.0 * len(steps) + 1.0, 3.0 * len(WALKERS) + 0.9),
-        sharex=True, sharey=True, squeeze=False,
+        sharex=True, sharey=True, squeeze=False, layout="none",  # tight_layout below
     )  # fmt: skip
     x = np.array([slopes[0] - d, slopes[-1] + d])
     for i, w in enumerate(WALKERS):
@@ -408,9 +412,15 @@ def plot_terrain(rows: list[tuple], path: Path):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    from walker_ros.analysis import style
+
+    style.apply()  # the package's style whichever figure came before (make paper's, the sweep's)
+
     col = {c: i for i, c in enumerate(TERRAIN_COLUMNS)}
     noises = sorted({r[col["noise_std_rad"]] for r in rows})
-    fig, axes = plt.subplots(1, len(noises), figsize=(5.2 * len(noises), 4.6), squeeze=False)
+    fig, axes = plt.subplots(
+        1, len(noises), figsize=(5.2 * len(noises), 4.6), squeeze=False, layout="none"
+    )
     for j, noise in enumerate(noises):
         ax = axes[0][j]
         sub = [r for r in rows if r[col["noise_std_rad"]] == noise]
@@ -452,6 +462,10 @@ def plot_energy(paper: list[tuple], terrain: list[tuple], path: Path):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    from walker_ros.analysis import style
+
+    style.apply()  # the package's style whichever figure came before (make paper's, the sweep's)
+
     col = {c: i for i, c in enumerate(TERRAIN_COLUMNS)}
     names = [p[0].replace("paper_", "").replace("_", " ") for p in paper]
     a = [p[1] for p in paper]
@@ -462,7 +476,7 @@ def plot_energy(paper: list[tuple], terrain: list[tuple], path: Path):
         a.append(float(np.mean([r[col["eq21_cot_common"]] for r in clean])))
         b.append(float(np.mean([r[col["robust_cot_common"]] for r in clean])))
     x = np.arange(len(names))
-    fig, ax = plt.subplots(figsize=(8.6, 3.9))
+    fig, ax = plt.subplots(figsize=(8.6, 3.9), layout="none")  # tight_layout below
     ax.bar(x - 0.2, a, 0.38, color=COLORS["eq21"], label=LABELS["eq21"])
     ax.bar(x + 0.2, b, 0.38, color=COLORS["robust"], label=LABELS["robust"])
     ax.set_xticks(x, names, fontsize=8)
@@ -602,60 +616,77 @@ def report_lines(survival: list[tuple] | None, terrain: list[tuple] | None, pape
     return lines
 
 
-def paper_section(out: Path, scenarios: Path, quick: bool = False, say=print) -> list[str]:
-    """``make paper``'s robustness section: the survival map (lambda 0.5, change at steps 1, 3
-    and 12 from the start ``SURVIVAL_START``, slopes on a 0.005 grid), random terrain (4
-    terrains of 10,000 steps, sensor noise off and 1e-4 rad) and the energy price; figures and
-    tables in ``out``, markdown returned.
-    ``quick``: a coarse, short version (the test of ``make paper``)."""
+def _chunk_progress(say, what: str, total: int):
+    """A progress callback for ``run_chunks``: at every tenth of the chunks and at the end."""
+    from walker_ros.analysis.sweep import chunk_progress
+
+    text = f"robustness: {what}, {{done}} of {{total}} chunks done"
+    return chunk_progress(say, text, every=max(1, total // 10))
+
+
+def _write_csv(path: Path, header: list[str], rows: list[tuple]) -> None:
     import csv
 
-    from walker_ros.analysis.sweep import chunk_progress, run_chunks
+    with path.open("w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(header)
+        w.writerows(rows)
 
-    def progress(what: str, total: int):  # at every tenth of the chunks and at the end
-        text = f"robustness: {what}, {{done}} of {{total}} chunks done"
-        return chunk_progress(say, text, every=max(1, total // 10))
+
+SECTION_INTRO = (
+    "The default walker chooses each push-off at its contact, with the ground just measured "
+    "(README, 'Robust walking'); the paper's walker (eq. 21) chooses it at mid-stance with the "
+    "slope of the previous strike."
+)
+
+
+def survival_section(out: Path, quick: bool = False, say=print) -> list[str]:
+    """``make paper``'s survival map (lambda 0.5, one slope change at steps 1, 3 and 12 from the
+    start ``SURVIVAL_START``, slopes on a 0.005 grid): figure and table in ``out``, markdown
+    returned. ``quick``: a coarse version (the test of ``make paper``)."""
+    from walker_ros.analysis.sweep import run_chunks
 
     out.mkdir(parents=True, exist_ok=True)
     slopes = tuple(round(float(x), 6) for x in np.linspace(-0.03, 0.04, 5 if quick else 15))
     steps = (1, 12) if quick else (1, 3, 12)
     chunks = survival_chunks(slopes, (0.5,), steps, theta_dot_mid_0=SURVIVAL_START)
     say(f"robustness: survival map, {len(chunks) * len(slopes)} runs")
-    survival = [
-        r
-        for part in run_chunks(
-            survival_chunk, chunks, progress=progress("survival map", len(chunks))
-        )
-        for r in part
-    ]
-    n_steps, seeds = (120, 2) if quick else (10000, 4)
-    say(f"robustness: random terrain, {2 * seeds} terrains of {n_steps} steps, 3 walkers each")
-    terrain_chunks = [
-        TerrainChunk(s, n_steps, noise) for noise in (0.0, 1e-4) for s in range(seeds)
-    ]
-    terrain = run_chunks(
-        terrain_chunk, terrain_chunks, progress=progress("random terrain", len(terrain_chunks))
-    )
-    paper = paper_cost_of_transport(sorted(scenarios.glob("paper_*.yaml")))
-    for name, header, rows in (
-        ("survival.csv", SURVIVAL_COLUMNS, survival),
-        ("terrain.csv", TERRAIN_COLUMNS, terrain),
-    ):
-        with (out / name).open("w", newline="") as f:
-            w = csv.writer(f)
-            w.writerow(header)
-            w.writerows(rows)
+    progress = _chunk_progress(say, "survival map", len(chunks))
+    survival = [r for part in run_chunks(survival_chunk, chunks, progress=progress) for r in part]
+    _write_csv(out / "survival.csv", SURVIVAL_COLUMNS, survival)
     plot_survival(survival, out / "survival_lambda_0.5", 0.5)
-    plot_terrain(terrain, out / "terrain")
-    plot_energy(paper, terrain, out / "energy")
     return [
         "## Robust walking on ground not yet measured (issue 13)",
         "",
-        "The default walker chooses each push-off at its contact, with the ground just measured "
-        "(README, 'Robust walking'); the paper's walker (eq. 21) chooses it at mid-stance with the "
-        "slope of the previous strike. Figures: robustness/survival_lambda_0.5, "
-        "robustness/terrain, robustness/energy (PNG and PDF). Full maps over lambda and more "
-        "terrains: `walker_sweep --sweeps survival,terrain`.",
+        f"{SECTION_INTRO} Figure: robustness/survival_lambda_0.5 (PNG and PDF). Full maps over "
+        "lambda: `walker_sweep --sweeps survival`.",
         "",
-        *report_lines(survival, terrain, paper),
+        *report_lines(survival, None, None),
+    ]
+
+
+def terrain_section(out: Path, scenarios: Path, quick: bool = False, say=print) -> list[str]:
+    """``make robustness``: random terrain (4 terrains of 10,000 steps, sensor noise off and
+    1e-4 rad) and the energy price on it and on the paper scenarios; figures and tables in
+    ``out``, markdown returned. ``quick``: 2 short terrains (its test)."""
+    from walker_ros.analysis.sweep import run_chunks
+
+    out.mkdir(parents=True, exist_ok=True)
+    n_steps, seeds = (120, 2) if quick else (10000, 4)
+    say(f"robustness: random terrain, {2 * seeds} terrains of {n_steps} steps, 3 walkers each")
+    chunks = [TerrainChunk(s, n_steps, noise) for noise in (0.0, 1e-4) for s in range(seeds)]
+    progress = _chunk_progress(say, "random terrain", len(chunks))
+    terrain = run_chunks(terrain_chunk, chunks, progress=progress)
+    paper = paper_cost_of_transport(sorted(scenarios.glob("paper_*.yaml")))
+    _write_csv(out / "terrain.csv", TERRAIN_COLUMNS, terrain)
+    plot_terrain(terrain, out / "terrain")
+    plot_energy(paper, terrain, out / "energy")
+    return [
+        "## Random terrain and the price in energy (issue 13)",
+        "",
+        "The same three walkers on long random terrains (`make robustness`). Figures: "
+        "robustness/terrain, robustness/energy (PNG and PDF). More terrains: "
+        "`walker_sweep --sweeps terrain`.",
+        "",
+        *report_lines(None, terrain, paper),
     ]

@@ -16,8 +16,9 @@ and is rewritten in place; the prose around it is left as it is. The sections:
 - ``messages`` (docs/nodes.md): every custom message, ``msg_defs/msg/*.msg`` verbatim;
 - ``cli`` (docs/cli.md): every console script's ``--help``, from its argparse parser;
 - ``paper_table`` (docs/paper.md) and ``paper_sections`` (docs/results.md): the comparison table
-  and the robustness section of ``make paper``, from its results file
-  ``docs/results/paper_results.json`` (``make paper`` writes it; ``walker_ros.analysis.paper``).
+  and the robustness sections of ``make paper`` and ``make robustness``, from their results
+  files ``docs/results/paper_results.json`` and ``robustness_results.json`` (written by those
+  commands; ``walker_ros.analysis.paper``).
 
 ``walker_docs --check`` writes nothing and exits 1 when a page differs from the code
 (test/test_docs.py does the same in memory).
@@ -266,11 +267,18 @@ def paper_table_md(root: Path) -> str:
 
 
 def paper_sections_md(root: Path) -> str:
-    """The sections after the table (robust walking) as the results file has them."""
-    from walker_ros.analysis.paper.results import read_results
+    """The sections after the table as the results files have them: ``make paper``'s (the
+    survival map), then ``make robustness``'s (random terrain, the price in energy)."""
+    from walker_ros.analysis.paper.results import ROBUSTNESS_FILE, read_results
 
     _, secs, _ = read_results(paper_results_path(root))
-    return "\n".join(secs).strip("\n")
+    robust = root / "docs" / "results" / ROBUSTNESS_FILE
+    if not robust.is_file():
+        raise ValueError(f"{robust} is missing: run `make robustness`")
+    _, more, quick = read_results(robust)
+    if quick:
+        raise ValueError(f"{robust} is of a --quick run: run `make robustness`")
+    return "\n".join([*secs, *more]).strip("\n")
 
 
 # -- pages ----------------------------------------------------------------------------------------

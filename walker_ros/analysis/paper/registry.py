@@ -1,4 +1,5 @@
-"""Every figure of ``make paper`` in order, and the run of a selection of them."""
+"""Every figure of ``make paper`` in order, those of ``make robustness`` (the long Monte Carlo
+runs beyond the paper), and the run of a selection of them."""
 
 from __future__ import annotations
 
@@ -18,6 +19,7 @@ from walker_ros.analysis.paper import (
     step_maps,
 )
 from walker_ros.analysis.paper.context import Ctx
+from walker_ros.analysis.paper.results import RESULTS_FILE, ROBUSTNESS_FILE
 
 Figure = Callable[[Ctx], None]
 
@@ -42,8 +44,13 @@ FIGURES: list[Figure] = [
     robust.beyond_first_passage,
     energy.beyond_cost_of_transport,
     gaits.beyond_bifurcation,
-    robust.robust_walking,
+    robust.robust_survival,
 ]
+
+#: ``make robustness``: the random terrains (80,000 closed-loop steps, most of the CPU time the
+#: two would take together; ``make paper`` stays a few minutes)
+ROBUSTNESS: list[Figure] = [robust.robust_terrain]
+
 
 #: the figures shown in docs/: docs/<name> <- out/paper/<file>
 DOCS = {
@@ -53,16 +60,29 @@ DOCS = {
     "paper_beyond_basin_slope_impulse.png": "beyond_basin_slope_impulse.png",
     "paper_beyond_floquet_multipliers.png": "beyond_floquet_multipliers.png",
     "robust_survival.png": "robustness/survival_lambda_0.5.png",
+}
+#: the same for ``make robustness``
+ROBUSTNESS_DOCS = {
     "robust_terrain.png": "robustness/terrain.png",
     "robust_energy.png": "robustness/energy.png",
 }
 
 
-def select(prefixes: Sequence[str] | None) -> list[Figure]:
-    """The figures whose function names start with one of ``prefixes`` (all for None)."""
+#: each group: its figures, its results file, its markdown page, its make target, its docs figures
+GROUPS = {
+    "paper": (FIGURES, RESULTS_FILE, "paper.md", "make paper", DOCS),
+    "robustness": (ROBUSTNESS, ROBUSTNESS_FILE, "robustness.md", "make robustness",
+                   ROBUSTNESS_DOCS),
+}  # fmt: skip
+
+
+def select(prefixes: Sequence[str] | None, group: str = "paper") -> list[Figure]:
+    """The figures of ``group`` whose function names start with one of ``prefixes`` (all for
+    None)."""
+    figures = GROUPS[group][0]
     if not prefixes:
-        return list(FIGURES)
-    return [f for f in FIGURES if f.__name__.startswith(tuple(prefixes))]
+        return list(figures)
+    return [f for f in figures if f.__name__.startswith(tuple(prefixes))]
 
 
 def _cpu_s() -> float:

@@ -1,8 +1,10 @@
-"""The results file of ``make paper`` and the markdown made from it. ``make paper`` writes every
-row of its table (paper figure or claim -> our file -> our number -> the paper's number -> agrees
-or not) and its robustness section into ``paper_results.json``; ``--docs`` keeps a copy at
-``docs/results/paper_results.json``, and ``walker_docs`` writes the generated sections of
-``docs/paper.md`` and ``docs/results.md`` from that copy, so no number in those pages is typed
+"""The results files of ``make paper`` and ``make robustness`` and the markdown made from them.
+``make paper`` writes every row of its table (paper figure or claim -> our file -> our number ->
+the paper's number -> agrees or not) and its sections (the survival map) into
+``paper_results.json``, ``make robustness`` its sections (random terrain) into
+``robustness_results.json``; ``--docs`` keeps a copy of each in ``docs/results/``, and
+``walker_docs`` writes the generated sections of ``docs/paper.md`` and ``docs/results.md`` from
+those copies, so no number in those pages is typed
 (``test/test_docs.py`` holds the pages equal to the file, ``test/scripts/test_paper.py`` the file
 equal to what the code computes). Nothing here imports the physics: rendering is cheap."""
 
@@ -12,8 +14,10 @@ import json
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
-#: the results file's name (in out/paper/ and docs/results/)
+#: the results files' names (in out/paper/ and docs/results/): ``make paper``'s and
+#: ``make robustness``'s
 RESULTS_FILE = "paper_results.json"
+ROBUSTNESS_FILE = "robustness_results.json"
 TABLE_HEADER = (
     "| paper figure or claim | our file | our number | the paper's number | agrees? why |",
     "| --- | --- | --- | --- | --- |",
@@ -52,6 +56,19 @@ def paper_md(rows: list[Row], sections: list[str], quick: bool) -> str:
         "M sqrt(g l), hip torque m g l (eq. 4).",
         "",
         table_md(rows),
+        "",
+        *sections,
+    ]
+    return "\n".join(md) + "\n"
+
+
+def robustness_md(sections: list[str], quick: bool) -> str:
+    """``out/paper/robustness.md`` (``make robustness``): its sections."""
+    md = [
+        "# Robustness beyond the paper: random terrain",
+        "",
+        f"Written by `make robustness`{' (quick grids)' if quick else ''}; every number below was "
+        "measured by that run on this checkout. Figures (PNG and PDF) are in robustness/.",
         "",
         *sections,
     ]

@@ -180,13 +180,17 @@ def beyond_first_passage(ctx: Ctx) -> None:
                 "the DCLF walker did not fall")  # fmt: skip
 
 
-def robust_walking(ctx: Ctx) -> None:
-    """Beyond the paper (#13): robust walking on ground not yet measured - single slope changes,
-    random terrain, the energy price (``analysis/robustness.py``)."""
+def robust_survival(ctx: Ctx) -> None:
+    """Beyond the paper (#13): robust walking on ground not yet measured - one slope change
+    anywhere in [-0.03, 0.04] (``analysis/robustness.py``)."""
+    ctx.sections.extend(robustness.survival_section(ctx.out / "robustness", ctx.quick, ctx.say))
+
+
+def robust_terrain(ctx: Ctx) -> None:
+    """Beyond the paper (#13, ``make robustness``): random terrain of 10,000 steps with pushes,
+    sensor noise off and on, and the energy price (``analysis/robustness.py``)."""
     ctx.sections.extend(
-        robustness.paper_section(
-            ctx.out / "robustness", ctx.scenarios, quick=ctx.quick, say=ctx.say
-        )
+        robustness.terrain_section(ctx.out / "robustness", ctx.scenarios, ctx.quick, ctx.say)
     )
 
 
