@@ -18,11 +18,17 @@ from walker_ros.ros import shm_ports
 DOMAIN = 7  # ports 9160-9399 in the fake directories
 
 
-def _fake(tmp_path: Path, maps: dict[int, list[str]], locks: list[int]) -> tuple[Path, Path]:
-    """A /proc with one ``maps`` file per pid (lines naming segments) and a /dev/shm with a lock
-    file per port in ``locks``."""
+def _fake(
+    tmp_path: Path, maps: dict[int, list[str]], locks: list[int], segments: list[int] = ()
+) -> tuple[Path, Path]:
+    """A /proc with one ``maps`` file per pid (lines naming segments) and a /dev/shm with a
+    segment for every port named there, in ``locks`` or in ``segments``, and a lock file per
+    port in ``locks``."""
     proc, shm = tmp_path / "proc", tmp_path / "shm"
     shm.mkdir()
+    named = {int(p) for lines in maps.values() for x in lines for p in re.findall(r"port(\d+)", x)}
+    for port in named | set(locks) | set(segments):
+        (shm / f"fastdds_port{port}").write_bytes(b"\0" * 64)
     (proc / "self").mkdir(parents=True)  # not a pid: skipped
     for pid, lines in maps.items():
         (proc / str(pid)).mkdir()
@@ -35,7 +41,10 @@ def _fake(tmp_path: Path, maps: dict[int, list[str]], locks: list[int]) -> tuple
     return proc, shm
 
 
-def test_only_ports_a_live_process_maps_without_their_listener_are_claimed(tmp_path):
+def test_ports_fast_dds_would_not_make_anew_are_claimed(tmp_path):
+    """Claimed: a port a live process maps while no listener holds its lock, and a segment without
+    a lock file (taken over as it is); not: a live listener's, this process's own, a dead
+    listener's that nobody maps (Fast DDS makes it anew), other domains', multicast ports."""
     data = 9161  # a data port of the domain (7411 + 250 * 7)
     live = 9163  # a port whose listener lives
     mine = 9165  # mapped by this process only
@@ -43,6 +52,8 @@ def test_only_ports_a_live_process_maps_without_their_listener_are_claimed(tmp_p
     removed = 7005  # mapped only as "(deleted)": its name is another segment's now
     other_domain = 9411  # domain 8's
     multicast = 9150  # no lock file: a shared port
+    orphan = 9167  # a segment without a lock file, mapped by nobody: reused as it is
+    zombie = 9169  # a dead listener's, mapped by nobody: Fast DDS makes it anew
     proc, shm = _fake(
         tmp_path,
         {
@@ -51,7 +62,8 @@ def test_only_ports_a_live_process_maps_without_their_listener_are_claimed(tmp_p
             200: [f"/dev/shm/fastdds_port{data}", "/dev/shm/fastdds_3f2a9c"],
             300: [f"/dev/shm/fastdds_port{mine}"],
         },
-        [data, live, mine, flow, removed, other_domain],
+        [data, live, mine, flow, removed, other_domain, zombie],
+        [orphan],
     )
     assert shm_ports.mapped_ports(proc, skip_pid=300) == {
         data: {100, 200}, live: {100}, flow: {100}, other_domain: {100}, multicast: {100}
@@ -60,7 +72,8 @@ def test_only_ports_a_live_process_maps_without_their_listener_are_claimed(tmp_p
     fcntl.flock(listener, fcntl.LOCK_EX | fcntl.LOCK_NB)  # a live listener holds its lock
     try:
         with shm_ports.claim_stale_ports(DOMAIN, shm=shm, proc=proc, pid=300) as claim:
-            assert claim.ports == [flow, data]
+            assert claim.ports == [flow, data, orphan]
+            assert (shm / f"fastdds_port{orphan}_el").exists()  # made, as Fast DDS makes it
             for port in claim.ports:  # held: Fast DDS's own try at the lock fails
                 fd = os.open(shm / f"fastdds_port{port}_el", os.O_RDONLY)
                 try:
@@ -71,7 +84,7 @@ def test_only_ports_a_live_process_maps_without_their_listener_are_claimed(tmp_p
                         pass
                 finally:
                     os.close(fd)
-        for port in (flow, data):  # let go
+        for port in (flow, data, orphan):  # let go
             fd = os.open(shm / f"fastdds_port{port}_el", os.O_RDONLY)
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
             os.close(fd)
@@ -169,3 +182,42 @@ def test_a_node_started_after_a_kill_does_not_take_the_ports_a_live_writer_still
     said = re.search(r"shared-memory ports ([\d, ]+) are still mapped", restarted.output())
     assert said and theirs <= {int(p) for p in said.group(1).split(", ")}, restarted.output()
     assert restarted.stop() == 0, restarted.output()
+
+
+def test_a_segment_left_without_its_lock_file_is_not_taken_over_by_the_recorder(tmp_path, launch):
+    """A port segment that outlived its listener and lost its lock file is taken over as it is,
+    with its creator's 1 s health check, by the next participant of that port (a fresh-clone CI:
+    the recorder's port at 1 s, in a domain the test had just found free - a segment left there
+    hours before). The recorder started beside such segments takes ports of its own, at 30 s."""
+    from ament_index_python.packages import get_package_prefix
+
+    from walker_ros.cli.run_domain import claim_free_domain
+    from walker_ros.ros import transport
+
+    domain = claim_free_domain(probe=True)
+    env = {"ROS_DOMAIN_ID": str(domain)}
+    left = launch("left", [PYTHON, "-c", PEER.format(name="left")], env=env)
+    poll_until(lambda: "up" in left.output() and _own_ports(left.pid), 30, "the first node up")
+    orphans = _own_ports(left.pid)
+    os.kill(left.pid, signal.SIGKILL)
+    left.proc.wait(10)
+    for port in orphans:  # the state the CI met: the segments there, their lock files gone
+        (shm_ports.SHM_DIR / f"fastdds_port{port}_el").unlink()
+        assert (shm_ports.SHM_DIR / f"fastdds_port{port}").exists()
+    exe = f"{get_package_prefix('walker_ros')}/lib/walker_ros/recorder_node"
+    rec = launch("recorder", [exe, "--ros-args", "-p", f"bag_path:={tmp_path / 'bag'}"], env=env)
+    poll_until(lambda: "]: ready" in rec.output() and _own_ports(rec.pid), 30, "the recorder")
+    mine = _own_ports(rec.pid)
+    assert not mine & orphans, rec.output()
+    checks = {p: _health_check_ms(shm_ports.SHM_DIR / f"fastdds_port{p}") for p in mine}
+    assert all(v == {transport.RECORDER_SHM_HEALTH_CHECK_MS} for v in checks.values()), checks
+    assert rec.stop() == 0, rec.output()
+
+
+def _health_check_ms(port: Path) -> set[int]:
+    """The health-check timeouts found in a port segment (test_dds_loopback.py's reading: Fast
+    DDS 3 stores ``healthy_check_timeout_ms`` and a third of it side by side)."""
+    import struct
+
+    data = port.read_bytes()
+    return {ms for ms in (1000, 30000) if struct.pack("<II", ms, ms // 3) in data}

@@ -21,10 +21,14 @@ graph" for the rest of the run - the simulator's ``ros_discovery_info`` never re
 
 So before a node's participant is made, ``claim_stale_ports`` takes the lock of every such port
 a live process other than this one maps while no listener holds it; Fast DDS then finds those
-ports taken and moves on to the next free one. The locks are let go once the participant exists
-(``StalePortClaim.release``). Costs one read of ``/proc/<pid>/maps`` per process (tens of ms on
-a loaded test machine). Linux only; elsewhere, and where ``/dev/shm`` is not Fast DDS's, it
-claims nothing.
+ports taken and moves on to the next free one. Likewise a port whose segment has no lock file
+at all (its listener closed while a writer still mapped it, and the segment outlived them):
+Fast DDS would take it over as it is, with the health check of whoever created it - 1 s where
+the recorder asks for 30 s (``transport``; seen in a fresh-clone CI, a segment left six hours
+earlier in the domain the test had just found free). The locks are let go once the
+participant exists (``StalePortClaim.release``). Costs one read of ``/proc/<pid>/maps`` per
+process (tens of ms on a loaded test machine). Linux only; elsewhere, and where ``/dev/shm`` is
+not Fast DDS's, it claims nothing.
 """
 
 from __future__ import annotations
@@ -46,6 +50,7 @@ PORT_BASE, DOMAIN_GAIN = 7400, 250
 #: the unique-network-flow ports: Fast DDS's port base minus 400, up to the port base
 UNIQUE_FLOW_PORTS = range(PORT_BASE - 400, PORT_BASE)
 _MAPPED = re.compile(rb"/dev/shm/fastdds_port(\d+)$", re.M)
+_SEGMENT = re.compile(r"fastdds_port(\d+)")
 
 
 def domain_ports(domain_id: int) -> range:
@@ -99,8 +104,12 @@ def claim_stale_ports(
     pid: int | None = None,
 ) -> StalePortClaim:
     """Lock every port of ``domain_ports(domain_id)`` (default: ``ROS_DOMAIN_ID``, else 0) and
-    ``UNIQUE_FLOW_PORTS`` that a live process (not ``pid``, default this one) maps while no
-    listener holds its lock."""
+    ``UNIQUE_FLOW_PORTS`` whose segment Fast DDS would not make anew: one that a live process
+    (not ``pid``, default this one) maps while no listener holds its lock, and one without a lock
+    file at all (its listener closed while a writer still mapped it), which Fast DDS takes over
+    as it is, with its creator's health check (the recorder's 30 s lost: ``transport``). A lock
+    file it lacks is created, as Fast DDS creates it; once let go, the next participant finds
+    the port without a listener and makes the segment anew."""
     claim = StalePortClaim()
     if fcntl is None:
         return claim
@@ -110,12 +119,17 @@ def claim_stale_ports(
     if not shm.is_dir() or not proc.is_dir():
         return claim
     wanted = set(domain_ports(domain_id)) | set(UNIQUE_FLOW_PORTS)
+    segments = {int(m.group(1)) for m in map(_SEGMENT.fullmatch, os.listdir(shm)) if m}
     me = os.getpid() if pid is None else pid
-    for port in sorted(p for p in mapped_ports(proc, skip_pid=me) if p in wanted):
+    mapped = set(mapped_ports(proc, skip_pid=me))
+    for port in sorted(segments & wanted):
         lock = shm / f"fastdds_port{port}_el"
+        has_lock_file = lock.exists()
+        if has_lock_file and port not in mapped:
+            continue  # a dead listener's port nobody maps: Fast DDS makes it anew itself
         try:
-            fd = os.open(lock, os.O_RDONLY)
-        except OSError:  # no lock file: not a listener's port (a multicast one), or gone
+            fd = os.open(lock, os.O_RDONLY | os.O_CREAT, 0o666)
+        except OSError:  # not ours to lock (another user's), or the directory is read-only
             continue
         try:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
