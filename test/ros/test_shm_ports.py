@@ -179,7 +179,7 @@ def test_a_node_started_after_a_kill_does_not_take_the_ports_a_live_writer_still
     time.sleep(0.5)
     assert not _own_ports(restarted.pid) & theirs, restarted.output()
     assert _own_ports(restarted.pid), "the node listens on ports of its own"
-    said = re.search(r"shared-memory ports ([\d, ]+) are still mapped", restarted.output())
+    said = re.search(r"shared-memory ports ([\d, ]+) were left by", restarted.output())
     assert said and theirs <= {int(p) for p in said.group(1).split(", ")}, restarted.output()
     assert restarted.stop() == 0, restarted.output()
 

@@ -57,6 +57,7 @@ def run_nodes(
     set_command_line(args)
     grace_s = max(float(getattr(f, "STOP_GRACE_S", STOP_GRACE_S)) for f in factories)
     stop = _StopSignals(prog, grace_s=drain_s + grace_s)
+    claim = shm_ports.StalePortClaim()  # nothing held yet
     try:
         ownership.owner_check_mode()  # a bad WALKER_ROS_OWNER_CHECKS: refused at once
         # Our own SIGINT/SIGTERM handling: it only asks the loop below to stop, so the context is
@@ -65,14 +66,14 @@ def run_nodes(
         watch_launcher(prog)
         if all(getattr(f, "OWN_DDS_PROFILE", False) for f in factories):  # the recorder alone
             transport.use_recorder_profile()
-        # The ports of a killed participant that a live writer still pushes into are held until
-        # this process's participant exists (made with the first node), so it takes others.
+        # Ports left by participants gone (a killed one's that a live writer still pushes into, a
+        # segment without its lock file) are held until this process's participant exists (made
+        # with the first node), so that it takes others (shm_ports).
         claim = shm_ports.claim_stale_ports()
         rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
         executor = make_executor()
     except Exception as exc:  # e.g. a --params-file that is missing or not YAML
-        if "claim" in locals():
-            claim.release()
+        claim.release()
         print(
             f"{prog}: cannot start: {exc}\n{prog}: check the --ros-args (and that every "
             "--params-file exists and is valid YAML)",
@@ -92,8 +93,9 @@ def run_nodes(
     claim.release()
     if claim.ports and nodes:
         nodes[0][0].get_logger().info(
-            f"shared-memory ports {', '.join(map(str, claim.ports))} are still mapped by a live "
-            "process, their listener gone: this participant took others (docs/reliability.md)"
+            f"shared-memory ports {', '.join(map(str, claim.ports))} were left by participants "
+            "gone (a live writer still maps them, or their lock file is missing): this "
+            "participant took others (docs/reliability.md)"
         )
     if code == EXIT_CONFIG:
         for node, _ in nodes:
