@@ -45,7 +45,7 @@ except ImportError:  # not a POSIX system: nothing is claimed
 
 SHM_DIR = Path("/dev/shm")
 PROC_DIR = Path("/proc")
-#: Fast DDS's default port base, domain gain and participant gain (the RTPS well-known ports)
+#: Fast DDS's default port base and domain gain (the RTPS well-known ports: PB + DG domain + ...)
 PORT_BASE, DOMAIN_GAIN = 7400, 250
 #: the unique-network-flow ports: Fast DDS's port base minus 400, up to the port base
 UNIQUE_FLOW_PORTS = range(PORT_BASE - 400, PORT_BASE)
