@@ -3,6 +3,7 @@ reader that uses only the schemas embedded in the bag)."""
 
 from __future__ import annotations
 
+import struct
 import subprocess
 import time
 from collections.abc import Callable, Iterable
@@ -302,3 +303,11 @@ def rejected_by(msgs: dict, node: str) -> dict[str, int]:
                     if kv.key.startswith("rejected ")
                 }
     return last
+
+
+def shm_health_check_ms(port: Path) -> set[int]:
+    """The health-check timeouts found in a Fast DDS shared-memory port segment. Fast DDS 3's
+    ``PortNode`` stores ``healthy_check_timeout_ms`` and, next to it, ``port_wait_timeout_ms`` (a
+    third of it), both uint32: the pair is looked for as it is set for 1 s and for 30 s."""
+    data = port.read_bytes()
+    return {ms for ms in (1000, 30000) if struct.pack("<II", ms, ms // 3) in data}

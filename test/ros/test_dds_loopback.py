@@ -3,11 +3,10 @@
 from __future__ import annotations
 
 import re
-import struct
 from pathlib import Path
 
 from conftest import PYTHON
-from stack_helpers import poll_until
+from stack_helpers import poll_until, shm_health_check_ms
 
 
 def _socket_inodes(pid: int) -> set[str]:
@@ -73,14 +72,6 @@ def _shm_ports(pid: int) -> set[Path]:
     return out
 
 
-def _health_check_ms(port: Path) -> set[int]:
-    """The health-check timeouts found in a port segment. Fast DDS 3's ``PortNode`` stores
-    ``healthy_check_timeout_ms`` and, next to it, ``port_wait_timeout_ms`` (a third of it), both
-    uint32: the pair is looked for as it is set for 1 s and for 30 s."""
-    data = port.read_bytes()
-    return {ms for ms in (1000, 30000) if struct.pack("<II", ms, ms // 3) in data}
-
-
 def test_the_recorder_port_has_a_30_s_health_check_and_the_other_nodes_keep_1_s(launch, tmp_path):
     """walker_ros.ros.transport: a recorder stopped for seconds was cut off from the simulator
     by shared memory's port regeneration after 1 s; its process takes the recorder profile.
@@ -107,9 +98,10 @@ def test_the_recorder_port_has_a_30_s_health_check_and_the_other_nodes_keep_1_s(
     )
     assert "(shared-memory health check 30 s)" in rec.output()
     mine, theirs = _shm_ports(rec.pid), _shm_ports(pub.pid)
-    assert any(_health_check_ms(p) == {30000} for p in mine), {p: _health_check_ms(p) for p in mine}
+    checks = {p: shm_health_check_ms(p) for p in mine}
+    assert any(v == {30000} for v in checks.values()), checks
     # the publisher's own ports (the ones the recorder does not map): Fast DDS's default
-    assert all(_health_check_ms(p) == {1000} for p in theirs - mine), theirs - mine
+    assert all(shm_health_check_ms(p) == {1000} for p in theirs - mine), theirs - mine
     # and the recorder's profile keeps DDS on loopback as the shipped one does
     addrs = _udp_sockets(rec.pid)
     unicast = [a for a in addrs if not 224 <= int(a[6:8], 16) <= 239]

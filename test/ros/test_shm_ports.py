@@ -11,7 +11,7 @@ import time
 from pathlib import Path
 
 from conftest import PYTHON
-from stack_helpers import poll_until
+from stack_helpers import poll_until, shm_health_check_ms
 
 from walker_ros.ros import shm_ports
 
@@ -209,15 +209,6 @@ def test_a_segment_left_without_its_lock_file_is_not_taken_over_by_the_recorder(
     poll_until(lambda: "]: ready" in rec.output() and _own_ports(rec.pid), 30, "the recorder")
     mine = _own_ports(rec.pid)
     assert not mine & orphans, rec.output()
-    checks = {p: _health_check_ms(shm_ports.SHM_DIR / f"fastdds_port{p}") for p in mine}
+    checks = {p: shm_health_check_ms(shm_ports.SHM_DIR / f"fastdds_port{p}") for p in mine}
     assert all(v == {transport.RECORDER_SHM_HEALTH_CHECK_MS} for v in checks.values()), checks
     assert rec.stop() == 0, rec.output()
-
-
-def _health_check_ms(port: Path) -> set[int]:
-    """The health-check timeouts found in a port segment (test_dds_loopback.py's reading: Fast
-    DDS 3 stores ``healthy_check_timeout_ms`` and a third of it side by side)."""
-    import struct
-
-    data = port.read_bytes()
-    return {ms for ms in (1000, 30000) if struct.pack("<II", ms, ms // 3) in data}

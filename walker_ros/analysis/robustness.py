@@ -318,9 +318,9 @@ def _cell(r: tuple) -> float:
     return 1.0 if 0 <= r[6] < r[2] else 0.0
 
 
-def plot_survival(rows: list[tuple], path: Path, lambda_: float, max_change: float = 0.03):
-    """Survival map: one panel per walker (rows) and change step (columns), slope before on x,
-    slope after on y; the band |change| <= ``max_change`` of the claim is outlined."""
+def _styled_pyplot():
+    """pyplot with the package's style applied, whichever figure came before (make paper's, the
+    sweep's): made alone, these figures had Matplotlib's defaults."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -328,7 +328,14 @@ def plot_survival(rows: list[tuple], path: Path, lambda_: float, max_change: flo
 
     from walker_ros.analysis import style
 
-    style.apply()  # the package's style whichever figure came before (make paper's, the sweep's)
+    style.apply()
+    return plt
+
+
+def plot_survival(rows: list[tuple], path: Path, lambda_: float, max_change: float = 0.03):
+    """Survival map: one panel per walker (rows) and change step (columns), slope before on x,
+    slope after on y; the band |change| <= ``max_change`` of the claim is outlined."""
+    plt = _styled_pyplot()
     from matplotlib.colors import ListedColormap
     from matplotlib.patches import Patch
 
@@ -407,14 +414,7 @@ def plot_survival(rows: list[tuple], path: Path, lambda_: float, max_change: flo
 def plot_terrain(rows: list[tuple], path: Path):
     """Steps to fall on random terrain: one panel per sensor noise level, the fraction of the
     terrains (seeds) still walking after n steps, per walker (capped at the run length)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from walker_ros.analysis import style
-
-    style.apply()  # the package's style whichever figure came before (make paper's, the sweep's)
+    plt = _styled_pyplot()
 
     col = {c: i for i, c in enumerate(TERRAIN_COLUMNS)}
     noises = sorted({r[col["noise_std_rad"]] for r in rows})
@@ -457,14 +457,7 @@ def plot_terrain(rows: list[tuple], path: Path):
 def plot_energy(paper: list[tuple], terrain: list[tuple], path: Path):
     """Cost of transport of the default walker against the paper's (eq. 21) on the paper
     scenarios and on the stretches of random terrain both walked."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from walker_ros.analysis import style
-
-    style.apply()  # the package's style whichever figure came before (make paper's, the sweep's)
+    plt = _styled_pyplot()
 
     col = {c: i for i, c in enumerate(TERRAIN_COLUMNS)}
     names = [p[0].replace("paper_", "").replace("_", " ") for p in paper]
@@ -624,7 +617,8 @@ def _chunk_progress(say, what: str, total: int):
     return chunk_progress(say, text, every=max(1, total // 10))
 
 
-def _write_csv(path: Path, header: list[str], rows: list[tuple]) -> None:
+def write_csv(path: Path, header: list[str], rows: list[tuple]) -> None:
+    """A table as CSV: its header row, then its rows (make paper's, walker_sweep's)."""
     import csv
 
     with path.open("w", newline="") as f:
@@ -653,7 +647,7 @@ def survival_section(out: Path, quick: bool = False, say=print) -> list[str]:
     say(f"robustness: survival map, {len(chunks) * len(slopes)} runs")
     progress = _chunk_progress(say, "survival map", len(chunks))
     survival = [r for part in run_chunks(survival_chunk, chunks, progress=progress) for r in part]
-    _write_csv(out / "survival.csv", SURVIVAL_COLUMNS, survival)
+    write_csv(out / "survival.csv", SURVIVAL_COLUMNS, survival)
     plot_survival(survival, out / "survival_lambda_0.5", 0.5)
     return [
         "## Robust walking on ground not yet measured (issue 13)",
@@ -678,7 +672,7 @@ def terrain_section(out: Path, scenarios: Path, quick: bool = False, say=print) 
     progress = _chunk_progress(say, "random terrain", len(chunks))
     terrain = run_chunks(terrain_chunk, chunks, progress=progress)
     paper = paper_cost_of_transport(sorted(scenarios.glob("paper_*.yaml")))
-    _write_csv(out / "terrain.csv", TERRAIN_COLUMNS, terrain)
+    write_csv(out / "terrain.csv", TERRAIN_COLUMNS, terrain)
     plot_terrain(terrain, out / "terrain")
     plot_energy(paper, terrain, out / "energy")
     return [

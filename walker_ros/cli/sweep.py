@@ -18,7 +18,6 @@ each --noise-levels sensor noise: falls and trips over --noise-seeds x --noise-s
 from __future__ import annotations
 
 import argparse
-import csv
 import math
 import sys
 import time
@@ -155,13 +154,6 @@ _start.bounds = (-1.0, 0.0)  # type: ignore[attr-defined]
 _start.sample = "-0.1"  # type: ignore[attr-defined]
 
 
-def write_csv(path: Path, header: list[str], rows: list[tuple]) -> None:
-    with path.open("w", newline="") as f:
-        w = csv.writer(f)
-        w.writerow(header)
-        w.writerows(rows)
-
-
 def build_parser() -> ArgumentParser:
     """The command line of walker_sweep (also read by walker_docs)."""
     p = ArgumentParser(
@@ -285,7 +277,9 @@ def main(argv: list[str] | None = None) -> int:
     lines = ["# Robustness sweep", ""]
     if "converge" in sweeps:
         conv = converge_table(args, say)
-        write_csv(out / "converge.csv", ["lambda", "impulse", "steps_to_converge", "fell_at"], conv)
+        robustness.write_csv(
+            out / "converge.csv", ["lambda", "impulse", "steps_to_converge", "fell_at"], conv
+        )
         plot_converge(conv, out / "converge.png", args.slope, args.steps)
         written += ["converge.csv", "converge.png"]
         lines += [
@@ -296,7 +290,7 @@ def main(argv: list[str] | None = None) -> int:
         ]
     if "basin" in sweeps and not args.no_basin:
         basin = basin_table(args, say)
-        write_csv(
+        robustness.write_csv(
             out / "basin.csv", ["slope", "impulse", "passive_survives", "dclf_survives"], basin
         )
         plot_basin(basin, out / "basin.png")
@@ -321,14 +315,14 @@ def main(argv: list[str] | None = None) -> int:
     survival = terrain = paper = None
     if "survival" in sweeps:
         survival = survival_table(args, say)
-        write_csv(out / "survival.csv", robustness.SURVIVAL_COLUMNS, survival)
+        robustness.write_csv(out / "survival.csv", robustness.SURVIVAL_COLUMNS, survival)
         for lam in sorted({r[1] for r in survival if r[0] != "passive"}):
             robustness.plot_survival(survival, out / f"survival_lambda_{lam:g}", lam)
             written.append(f"survival_lambda_{lam:g}.png/pdf")
         written.append("survival.csv")
     if "terrain" in sweeps:
         terrain = terrain_table(args, say)
-        write_csv(out / "terrain.csv", robustness.TERRAIN_COLUMNS, terrain)
+        robustness.write_csv(out / "terrain.csv", robustness.TERRAIN_COLUMNS, terrain)
         robustness.plot_terrain(terrain, out / "terrain")
         from walker_ros.ros.paths import share_dir
 
@@ -340,7 +334,7 @@ def main(argv: list[str] | None = None) -> int:
         import json
 
         noise = noise_table(args, say)
-        write_csv(out / "noise.csv", robustness.NOISE_COLUMNS, noise)
+        robustness.write_csv(out / "noise.csv", robustness.NOISE_COLUMNS, noise)
         summary = robustness.noise_summary(noise)
         (out / "noise_summary.json").write_text(json.dumps(summary, indent=1) + "\n")
         written += ["noise.csv", "noise_summary.json"]

@@ -120,11 +120,12 @@ def claim_stale_ports(
         return claim
     wanted = set(domain_ports(domain_id)) | set(UNIQUE_FLOW_PORTS)
     segments = {int(m.group(1)) for m in map(_SEGMENT.fullmatch, os.listdir(shm)) if m}
+    candidates = {p: (shm / f"fastdds_port{p}_el").exists() for p in sorted(segments & wanted)}
+    # who maps what matters only for a port with a lock file (the /proc scan is most of the cost)
     me = os.getpid() if pid is None else pid
-    mapped = set(mapped_ports(proc, skip_pid=me))
-    for port in sorted(segments & wanted):
+    mapped = set(mapped_ports(proc, skip_pid=me)) if any(candidates.values()) else set()
+    for port, has_lock_file in candidates.items():
         lock = shm / f"fastdds_port{port}_el"
-        has_lock_file = lock.exists()
         if has_lock_file and port not in mapped:
             continue  # a dead listener's port nobody maps: Fast DDS makes it anew itself
         try:
