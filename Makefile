@@ -54,7 +54,7 @@ paper: setup  # also copies the docs' figures and docs/results/paper_results.jso
 	$(ENV) python scripts/paper.py --docs
 	$(ENV) walker_docs
 
-robustness: setup  # random terrain beyond the paper (8 terrains x 10,000 steps): docs/results/robustness_results.json, docs/results.md
+robustness: setup  # random terrain beyond the paper (8 terrains x 10,000 steps; trips at 200 Hz and 1 kHz, 10 x 1,000): docs/results/robustness_results.json, docs/results.md
 	$(ENV) python scripts/paper.py --robustness --docs
 	$(ENV) walker_docs
 

@@ -87,7 +87,7 @@ def test_make_robustness_writes_the_terrain_statistics_and_their_section(tmp_pat
         cwd=ROOT, env=env, capture_output=True, text=True, timeout=900,
     )  # fmt: skip
     assert res.returncode == 0, res.stdout[-3000:] + res.stderr[-3000:]
-    for name in ("terrain.png", "energy.png"):
+    for name in ("terrain.png", "energy.png", "control_rate.png"):
         assert (tmp_path / "robustness" / name).stat().st_size > 20000, name
         assert (tmp_path / "robustness" / name.replace(".png", ".pdf")).exists(), name
     assert (
@@ -97,10 +97,15 @@ def test_make_robustness_writes_the_terrain_statistics_and_their_section(tmp_pat
     md = (tmp_path / "robustness.md").read_text()
     assert "## Random terrain and the price in energy" in md
     assert "| 0 | robust | 2 |" in md and "Cost of transport on the paper scenarios" in md
+    # the trips at the default control rate and at five times it, on the same terrains
+    assert "## Trips and the control rate" in md
+    assert re.search(r"^\| 200 \| 2 \| 80 \| 0 \|", md, re.M), md
+    assert re.search(r"^\| 1000 \| 2 \| 80 \| 0 \|", md, re.M), md
     rows, sections, quick = read_results(tmp_path / ROBUSTNESS_FILE)
     assert quick and not rows and any("## Random terrain" in s for s in sections)
     said = res.stdout + res.stderr
     assert "robustness: random terrain, 4 of 4 chunks done" in said
+    assert "robustness: control rate, 4 of 4 chunks done" in said
     assert "make robustness: wrote" in said
 
 

@@ -279,6 +279,197 @@ def noise_summary(rows: list[tuple]) -> list[dict]:
     return out
 
 
+# -- trips and the control rate -------------------------------------------------------------------
+#: the control rates ``rate_section`` compares: the default and five times it
+RATES_HZ = (200.0, 1000.0)
+
+
+@dataclass(frozen=True)
+class RateChunk:
+    """The default walker on one random terrain (``TerrainSpec``'s defaults, noise off, the
+    terrain of ``terrain_chunk``) at one control rate."""
+
+    seed: int
+    steps: int
+    rate_hz: float
+    lambda_: float = LAMBDA.default
+
+
+RATE_COLUMNS = [
+    "seed",
+    "control_rate_hz",
+    "steps",
+    "steps_until_fall",  # steps walked by the whole run (to the fall, or ``steps``)
+    "fell",
+    "trips",  # steps whose swing foot went deeper than the allowed dip (``is_trip``)
+    "trips_at_pushed_valleys",  # ... of them at a valley whose mid-stance took a push or pull
+    "pushed_valleys",  # steps at a valley whose mid-stance took a push or pull
+    "max_avoidable_dip",  # deepest dip past the allowance (l)
+    "cost_of_transport",  # positive work (``summarize``)
+    "seconds",  # wall time of the run
+]
+
+
+def pushed_valley(r) -> bool:
+    """A step (``StepRecord``) whose stance foot is at a valley (its slope less than the last
+    one's) and whose mid-stance took a disturbance impulse."""
+    return r.vertex_rad < 0.0 and r.impulse != 0.0 and r.impulse_time == r.time
+
+
+def rate_chunk(c: RateChunk) -> tuple[tuple, list[tuple[float, float]]]:
+    """A row of ``RATE_COLUMNS`` and, for every pushed valley (``pushed_valley``), its impulse
+    and its dip past the allowance (l; negative: above the allowance)."""
+    import time
+
+    data = random_terrain(c.seed, TerrainSpec(steps=c.steps), lambda_=c.lambda_)
+    t0 = time.perf_counter()
+    res = run_scenario(
+        parse_scenario(as_walker(data, "robust")), LoopConfig(control_rate_hz=c.rate_hz)
+    )
+    seconds = time.perf_counter() - t0
+    done = [r for r in res.rows if not math.isnan(r.min_foot_height)]
+    pushed = [r for r in done if pushed_valley(r)]
+    row = (
+        c.seed, c.rate_hz, c.steps, res.summary["steps_walked"], res.fell,
+        res.summary["trips"], sum(1 for r in pushed if r.trip), len(pushed),
+        res.summary["max_avoidable_dip"], res.summary["cost_of_transport"], seconds,
+    )  # fmt: skip
+    return row, [(r.impulse, -r.min_foot_height - r.allowed_dip) for r in pushed]
+
+
+def rate_summary(rows: list[tuple]) -> list[dict]:
+    """Per control rate: terrains, steps walked, falls, trips, trips at pushed valleys, pushed
+    valleys, the deepest dip past the allowance, the mean cost of transport, seconds per step."""
+    col = {c: i for i, c in enumerate(RATE_COLUMNS)}
+    out = []
+    for rate in sorted({r[col["control_rate_hz"]] for r in rows}):
+        sub = [r for r in rows if r[col["control_rate_hz"]] == rate]
+        steps = sum(r[col["steps_until_fall"]] for r in sub)
+        out.append(
+            {
+                "rate_hz": rate,
+                "terrains": len(sub),
+                "steps": steps,
+                "fell": sum(1 for r in sub if r[col["fell"]]),
+                "trips": sum(r[col["trips"]] for r in sub),
+                "trips_at_pushed_valleys": sum(r[col["trips_at_pushed_valleys"]] for r in sub),
+                "pushed_valleys": sum(r[col["pushed_valleys"]] for r in sub),
+                "max_avoidable_dip": max(r[col["max_avoidable_dip"]] for r in sub),
+                "cot": float(np.mean([r[col["cost_of_transport"]] for r in sub])),
+                "seconds_per_step": sum(r[col["seconds"]] for r in sub) / max(steps, 1),
+            }
+        )
+    return out
+
+
+def _past(dip: float) -> str:
+    return f"{dip:.2e}" if dip > 0.0 else "none (every dip within it)"
+
+
+def rate_lines(rows: list[tuple]) -> list[str]:
+    """The markdown table of ``rate_summary``."""
+    from walker_ros.core.dynamics.kinematics import DIP_TOLERANCE
+
+    lines = [
+        "| control rate (Hz) | terrains | steps | falls | trips | of them at a pushed valley "
+        "| pushed valleys | deepest dip past the allowance (l) | cost of transport "
+        "| ms per step |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
+    ]
+    for s in rate_summary(rows):
+        lines.append(
+            f"| {s['rate_hz']:g} | {s['terrains']} | {s['steps']:,} | {s['fell']} "
+            f"| {s['trips']} | {s['trips_at_pushed_valleys']} | {s['pushed_valleys']} "
+            f"| {_past(s['max_avoidable_dip'])} | {s['cot']:.4f} "
+            f"| {1e3 * s['seconds_per_step']:.1f} |"
+        )
+    lines += [
+        "",
+        f"A trip is a dip deeper than the allowance plus {DIP_TOLERANCE:g} l. A pushed valley is "
+        "a step at a valley whose mid-stance took a push or a pull.",
+    ]
+    return lines
+
+
+def plot_rate(points: dict[float, list[tuple[float, float]]], path: Path):
+    """Dip past the allowance against the impulse at the mid-stance, every pushed valley, one
+    marker per control rate, the trip threshold drawn: (a) every step, (b) near the threshold."""
+    from walker_ros.core.dynamics.kinematics import DIP_TOLERANCE
+
+    plt = _styled_pyplot()
+    fig, axes = plt.subplots(1, 2, figsize=(10.4, 4.4), layout="none")
+    marks = {200.0: ("o", "tab:red"), 1000.0: ("s", "tab:blue")}
+    limit = 1e6 * DIP_TOLERANCE
+    for k, ax in enumerate(axes):
+        for rate in sorted(points):
+            pts = np.asarray(points[rate], dtype=float).reshape(-1, 2)
+            marker, color = marks.get(rate, ("^", "tab:green"))
+            tripped = int(np.sum(pts[:, 1] > DIP_TOLERANCE))
+            ax.scatter(
+                pts[:, 0], 1e6 * pts[:, 1], s=14 if k else 11, marker=marker,
+                facecolors="none", edgecolors=color, linewidths=0.8,
+                label=f"{rate:g} Hz: {len(pts)} pushed valleys, {tripped} trips",
+            )  # fmt: skip
+        ax.axhline(limit, color="k", lw=0.9, ls="--", label="trip threshold (above: a trip)")
+        ax.set_xlabel(r"impulse at the mid-stance, $p$ ($M\sqrt{g l}$)")
+        ax.grid(alpha=0.3)
+    axes[0].set_ylabel(r"dip past the allowance ($10^{-6}\,l$)")
+    axes[0].set_title("(a) every pushed valley", fontsize=9.5)
+    axes[1].set_ylim(-6.0 * limit, 4.0 * limit)
+    axes[1].set_title("(b) near the trip threshold", fontsize=9.5)
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, fontsize=8.5, loc="lower center", ncol=3, frameon=False)
+    fig.tight_layout(rect=(0, 0.07, 1, 1))
+    out = _save(fig, path)
+    plt.close(fig)
+    return out
+
+
+def rate_section(out: Path, quick: bool = False, say=print) -> list[str]:
+    """``make robustness``: the default walker's trips at 200 Hz and 1 kHz control on the same
+    random terrains (10 of 1,000 steps, noise off); figure and table in ``out``, markdown
+    returned. ``quick``: 2 short terrains (its test)."""
+    from walker_ros.analysis.sweep import run_chunks
+
+    out.mkdir(parents=True, exist_ok=True)
+    n_steps, seeds = (40, 2) if quick else (1000, 10)
+    say(f"robustness: control rate, {seeds} terrains of {n_steps} steps at {len(RATES_HZ)} rates")
+    chunks = [RateChunk(s, n_steps, rate) for rate in RATES_HZ for s in range(seeds)]
+    progress = _chunk_progress(say, "control rate", len(chunks))
+    done = run_chunks(rate_chunk, chunks, progress=progress)
+    rows = [row for row, _ in done]
+    points: dict[float, list] = {}
+    for c, (_, pts) in zip(chunks, done, strict=True):
+        points.setdefault(c.rate_hz, []).extend(pts)
+    write_csv(out / "control_rate.csv", RATE_COLUMNS, rows)
+    write_csv(
+        out / "control_rate_valleys.csv",
+        ["control_rate_hz", "impulse", "dip_past_allowance"],
+        [(rate, p, d) for rate, pts in points.items() for p, d in pts],
+    )
+    plot_rate(points, out / "control_rate")
+    by_rate = {s["rate_hz"]: s for s in rate_summary(rows)}
+    slow, fast = by_rate[RATES_HZ[0]], by_rate[RATES_HZ[1]]
+    return [
+        "## Trips and the control rate",
+        "",
+        f"The default walker on {slow['terrains']} random terrains of {n_steps:,} steps (seeds "
+        f"0-{seeds - 1}, drawn as those above, noise off) at {RATES_HZ[0]:g} Hz, its default, "
+        f"and at {RATES_HZ[1]:g} Hz. At {RATES_HZ[0]:g} Hz {slow['trips']} steps tripped, "
+        f"{slow['trips_at_pushed_valleys']} of them at a valley whose mid-stance took a push "
+        f"or a pull; at {RATES_HZ[1]:g} Hz {fast['trips']}. At a shallow valley the foot passes "
+        "the corner at the bisector, a fraction of a tick after mid-stance "
+        "(`swing_constraint`), and a push applied at that mid-stance changes the stance "
+        "leg's speed and not the swing leg's: until the next tick the hip torque is the one "
+        "computed before the push, and the foot crosses the corner off its constraint. The "
+        "faster control sees the push before the crossing. Figure: robustness/control_rate "
+        "(PNG and PDF).",
+        "",
+        *rate_lines(rows),
+        "",
+    ]
+
+
 # -- the energy price on the paper scenarios -----------------------------------------------------
 def paper_cost_of_transport(paths: list[Path]) -> list[tuple[str, float, float, bool, bool]]:
     """(scenario, CoT of the eq. 21 walker, CoT of the default walker on the same ground, start

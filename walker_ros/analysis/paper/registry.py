@@ -48,8 +48,9 @@ FIGURES: list[Figure] = [
 ]
 
 #: ``make robustness``: the random terrains (80,000 closed-loop steps, most of the CPU time the
-#: two would take together; ``make paper`` stays a few minutes)
-ROBUSTNESS: list[Figure] = [robust.robust_terrain]
+#: two would take together; ``make paper`` stays a few minutes) and the trips at two control
+#: rates (20,000 steps, half of them at 1 kHz)
+ROBUSTNESS: list[Figure] = [robust.robust_terrain, robust.robust_control_rate]
 
 
 #: the figures shown in docs/: docs/<name> <- out/paper/<file>
@@ -65,6 +66,7 @@ DOCS = {
 ROBUSTNESS_DOCS = {
     "robust_terrain.png": "robustness/terrain.png",
     "robust_energy.png": "robustness/energy.png",
+    "robust_control_rate.png": "robustness/control_rate.png",
 }
 
 

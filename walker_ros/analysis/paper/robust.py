@@ -194,6 +194,12 @@ def robust_terrain(ctx: Ctx) -> None:
     )
 
 
+def robust_control_rate(ctx: Ctx) -> None:
+    """Beyond the paper (``make robustness``): the default walker's trips at 200 Hz and 1 kHz
+    control on the same random terrains with pushes (``analysis/robustness.py``)."""
+    ctx.sections.extend(robustness.rate_section(ctx.out / "robustness", ctx.quick, ctx.say))
+
+
 def beyond_state_basin(ctx: Ctx) -> None:
     """The basin of attraction in (theta, theta') just after a heel strike at slope 0.009: the
     passive gait's (a thin band) against the DCLF walker's, (a) wide and (b) near the gait."""
