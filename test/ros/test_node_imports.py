@@ -1,6 +1,6 @@
 """What a node's process imports before it starts: scipy.optimize (~0.35 s, a fifth of a node's
 start on this machine) only where the node solves with it, and then at its start (``COMPILED``),
-not at its first message."""
+not at its first message; numba (~0.4 s) not in the launcher, which only reads the scenario."""
 
 from __future__ import annotations
 
@@ -14,8 +14,8 @@ from walker_ros.cli.stack_params import STACK_NODES
 NODES = [n.executable for n in STACK_NODES]  # the launcher's one table (module = executable)
 
 
-def _imports_optimize(statement: str) -> bool:
-    code = f"import sys\n{statement}\nprint('scipy.optimize' in sys.modules)"
+def _imports_optimize(statement: str, module: str = "scipy.optimize") -> bool:
+    code = f"import sys\n{statement}\nprint({module!r} in sys.modules)"
     res = subprocess.run(
         [PYTHON, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=120
     )
@@ -51,3 +51,9 @@ def test_a_node_that_solves_with_scipy_optimize_imports_it_at_its_start(node, cl
         f"[importlib.import_module(x).prepare() for x in m.{cls}.COMPILED]"
     )
     assert _imports_optimize(statement)
+
+
+@pytest.mark.parametrize("module", ["walker_ros.cli.stack", "walker_ros.core.sim.scenario"])
+def test_the_launcher_and_the_scenario_parser_do_not_import_numba(module):
+    # the supervisor's continued branch (compiled) is imported where a reference is looked up
+    assert not _imports_optimize(f"import {module}", "numba")

@@ -39,7 +39,6 @@ from enum import Enum
 from walker_ros.core.control.dclf import DclfParams
 from walker_ros.core.declared import check_fields, declared, declared_as
 from walker_ros.core.gait.nominal_gait import nominal_gait
-from walker_ros.core.gait.poincare import NoGait, passive_gait
 
 REFERENCE_MODES = ("robust", "eq21", "exact", "fixed")
 
@@ -115,6 +114,11 @@ class GaitSupervisor:
         mode = self.params.reference_mode
         gait = None
         if mode in ("exact", "fixed") or last_phi is None:  # eq. 21 needs no fixed point
+            # (imported here: the compiled continuation is not needed by the processes that
+            # only read a scenario, the recorder and the launcher; the supervisor node loads it
+            # at its start, ``prepare``)
+            from walker_ros.core.gait.poincare import NoGait, passive_gait
+
             try:
                 gait = passive_gait(round(slope, 12))
             except NoGait:
