@@ -1,6 +1,7 @@
 """What a node's process imports before it starts: scipy.optimize (~0.35 s, a fifth of a node's
 start on this machine) only where the node solves with it, and then at its start (``COMPILED``),
-not at its first message; numba (~0.4 s) not in the launcher, which only reads the scenario."""
+not at its first message; numba (~0.4 s, ~60 MB) not in the launcher, which only reads the
+scenario, nor in the nodes that run no compiled code (the recorder, the slope estimator)."""
 
 from __future__ import annotations
 
@@ -53,7 +54,17 @@ def test_a_node_that_solves_with_scipy_optimize_imports_it_at_its_start(node, cl
     assert _imports_optimize(statement)
 
 
-@pytest.mark.parametrize("module", ["walker_ros.cli.stack", "walker_ros.core.sim.scenario"])
-def test_the_launcher_and_the_scenario_parser_do_not_import_numba(module):
-    # the supervisor's continued branch (compiled) is imported where a reference is looked up
+@pytest.mark.parametrize(
+    "module",
+    [
+        "walker_ros.cli.stack",
+        "walker_ros.core.sim.scenario",
+        "walker_ros.ros.nodes.recorder_node",
+        "walker_ros.ros.nodes.slope_estimator_node",
+    ],
+)
+def test_the_launcher_and_the_nodes_without_compiled_code_do_not_import_numba(module):
+    # the supervisor's continued branch (compiled) is imported where a reference is looked up;
+    # the parameter tables every node reads are in modules without compiled code
+    # (swing_params, protocol_params)
     assert not _imports_optimize(f"import {module}", "numba")

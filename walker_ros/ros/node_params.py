@@ -10,8 +10,8 @@ from __future__ import annotations
 from walker_ros.core.control.dclf import DclfParams
 from walker_ros.core.control.gait_supervisor import SupervisorParams
 from walker_ros.core.control.slope_estimator import SlopeEstimatorParams
-from walker_ros.core.control.swing_control import SwingControlParams
-from walker_ros.core.sim.lockstep import ProtocolParams
+from walker_ros.core.control.swing_params import SwingControlParams
+from walker_ros.core.sim.protocol_params import ProtocolParams
 from walker_ros.core.sim.scenario import MAX_SEED, MAX_STEPS
 from walker_ros.ros import qos
 from walker_ros.ros.params import (

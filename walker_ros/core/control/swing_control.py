@@ -57,61 +57,26 @@ rather than taken from the plan, so the strike is aimed at when it really comes.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from functools import lru_cache
 from typing import Protocol
 
 from walker_ros.core.control.swing_constraint import (
-    DEFAULT_PASS_RATE,
-    DEFAULT_PLANNER,
-    PLANNERS,
     PassPlan,
     plan_approach_at_corner,
     plan_to_strike,
     plan_to_strike_after_pass,
     strike_vertex,
 )
+from walker_ros.core.control.swing_params import SwingControlParams
 from walker_ros.core.control.swing_planner import plan_swing
-from walker_ros.core.declared import check_fields, declared
 from walker_ros.core.dynamics import guards, kernel
-from walker_ros.core.dynamics.integrator import DEFAULT_MAX_SUBSTEP
 from walker_ros.core.dynamics.jit import AVAILABLE, njit
 from walker_ros.core.dynamics.state import WalkerState
 from walker_ros.core.dynamics.swing_dynamics import swing_accelerations
 from walker_ros.core.gait.step_map import stance_time
 
-#: Default correction horizon in dimensionless time (0.2 sqrt(l/g): 64 ms for l = 1 m).
-DEFAULT_CORRECTION_HORIZON = 0.2
 #: Shortest horizon before a valley's band ends, in control ticks (``smooth_torque``)
 BAND_MIN_TICKS = 2.0
-
-
-@dataclass(frozen=True)
-class SwingControlParams:
-    torque_limit: float = declared(
-        50.0, "largest |hip torque| commanded", unit="m g l", range=(1e-3, 1e6)
-    )
-    correction_horizon: float = declared(
-        DEFAULT_CORRECTION_HORIZON,
-        "time over which a tracking error is removed (see the module's docs)",
-        unit="sqrt(l/g)",
-        range=(1e-3, 10.0),
-    )
-    aim_strike: bool = declared(
-        True, "in the last two ticks, aim the strike at the commanded angle with the model"
-    )
-    max_substep: float = DEFAULT_MAX_SUBSTEP
-    planner: str = declared(
-        DEFAULT_PLANNER,
-        "clearance: the swing constraint that keeps the foot above the ground; cubic: the paper's",
-        choices=PLANNERS,
-    )
-    pass_rate: float = DEFAULT_PASS_RATE  # clearance: phi' - 2 theta' at mid-stance is -this
-
-    def __post_init__(self) -> None:
-        check_fields(self)
-        if not self.pass_rate > 0:
-            raise ValueError("pass_rate must be > 0")
 
 
 class SwingReference(Protocol):

@@ -15,11 +15,7 @@ import numpy as np
 from walker_ros.core.dynamics import kernel
 from walker_ros.core.dynamics.guards import NONE, Event
 from walker_ros.core.dynamics.state import WalkerState
-
-#: Largest sub-step in dimensionless time. With the classical RK4 this gives about 1e-12 global
-#: error over one step of the walker (test/core/dynamics/test_integrator.py, against DOP853
-#: at 1e-13).
-DEFAULT_MAX_SUBSTEP = 1.0 / 256.0
+from walker_ros.core.dynamics.substep import DEFAULT_MAX_SUBSTEP
 
 
 class SegmentResult(NamedTuple):
