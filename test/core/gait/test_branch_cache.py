@@ -1,6 +1,7 @@
-"""The disk cache of the prepared passive-gait branch (core/gait/branch_cache.py): a process that
-reads it looks up the same gaits bit for bit as one that computed the branch, a damaged or
-foreign file is never used, and a change of the sources is a new key."""
+"""The disk cache of the prepared passive-gait branch and of the complete branches
+(core/gait/branch_cache.py): a process that reads it looks up the same gaits, and draws the same
+branches, bit for bit as one that computed them, a damaged or foreign file is never used, and a
+change of the sources is a new key."""
 
 from __future__ import annotations
 
@@ -47,6 +48,50 @@ def test_a_stored_branch_gives_the_computed_lookups_bit_for_bit(tmp_path):
     again, where_again = _run(tmp_path, "prepare")  # reads back
     assert (where_first, where_again) == ("computed", "cache")
     assert computed == on_demand == first == again
+
+
+COMPLETE = (
+    "import hashlib, sys\n"
+    "from walker_ros.core.gait import poincare as P\n"
+    "h = hashlib.sha256()\n"
+    "for g in sys.argv[1:]:\n"
+    "    d = P.branch_data(g)\n"
+    "    for a in (d.slope_rad, d.theta, d.theta_dot, d.eigenvalues):\n"
+    "        h.update(a.tobytes())\n"
+    "    h.update(repr(d.events).encode())\n"
+    "print(h.hexdigest())\n"
+    "print(sorted(P.completed_from.items()), file=sys.stderr)\n"
+)
+
+
+def test_a_stored_complete_branch_gives_the_computed_branch_bit_for_bit(tmp_path):
+    """The complete branches (``branch_data``: the bifurcation figure, ``walker_gait``), a
+    period-one and a doubled one (born at the long gait's flip): computed and stored by one
+    process, read back by the next, the same arrays and events bit for bit."""
+    env = dict(os.environ, **{branch_cache.ENV: str(tmp_path)})
+
+    def run() -> tuple[str, str]:
+        out = subprocess.run([sys.executable, "-c", COMPLETE, "short", "period2"],
+                             capture_output=True, text=True, check=True, env=env)  # fmt: skip
+        return out.stdout, out.stderr.strip().splitlines()[-1]
+
+    first, where_first = run()
+    assert where_first == "[('period2', 'computed'), ('short', 'computed')]"
+    names = sorted(f.name.rsplit("-", 1)[0] for f in tmp_path.glob("branch-*.npz"))
+    assert names == ["branch-period2-complete", "branch-short-complete"]
+    again, where_again = run()
+    assert where_again == "[('period2', 'cache'), ('short', 'cache')]"
+    assert first == again
+    # a stored branch is read back only as its own gait's
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setenv(branch_cache.ENV, str(tmp_path))
+        p2 = branch_cache.load("period2-complete")
+        short = branch_cache.load("short-complete")
+    assert p2 is not None and short is not None
+    assert poincare._branch_from_arrays("period2", p2).born is not None
+    for gait, arrays in (("period4", p2), ("long", p2), ("period2", short)):
+        with pytest.raises(ValueError):
+            poincare._branch_from_arrays(gait, arrays)
 
 
 @pytest.fixture(scope="module")

@@ -1,7 +1,10 @@
 """A disk cache of continued branches: the arrays a process computed, for the next process.
 
 A node that looks up passive gaits (the gait supervisor) continues the long branch over its whole
-slope range at start (``poincare.prepare``, about 1.5 s of a start-up that is otherwise 1 s).
+slope range at start (``poincare.prepare``, about 1.5 s of a start-up that is otherwise 1 s), and
+the bifurcation figure and ``walker_gait bifurcation`` continue every branch to both of its ends
+(``poincare.branch_data``: about 15 s for the five, read back in milliseconds as
+``<gait>-complete``).
 Every process computes exactly the same points (the branch is extended through fixed chunk
 boundaries), so the arrays are kept in a file beside the compiled kernels' cache
 (``__pycache__`` of this package, like numba's) and read back bit for bit by the next process.
@@ -130,7 +133,8 @@ def save(name: str, arrays: dict[str, np.ndarray]) -> Path | None:
             np.savez(f, allow_pickle=False, **arrays, **{_KEY_FIELD: np.array(source_key())})
         os.replace(tmp, path)
         tmp = None
-        for old in path.parent.glob(f"{_PREFIX}{name}-*.npz"):
+        # (the key is 16 characters: "long" must not match the files of "long-complete")
+        for old in path.parent.glob(f"{_PREFIX}{name}-{'?' * 16}.npz"):
             if old != path:
                 old.unlink(missing_ok=True)
         return path

@@ -354,8 +354,9 @@ def _branch(gait: str) -> _Branch:
     if gait not in GAITS:
         raise ValueError(f"gait must be one of {GAITS}, got {gait!r}")
     b = _BRANCHES.get(gait)
-    if b is None:
-        b = _BRANCHES[gait] = _Branch(gait)
+    if b is None:  # a complete branch stored by an earlier process, else one begun here
+        b = _stored_complete(gait)
+        b = _BRANCHES[gait] = b if b is not None else _Branch(gait)
     return b
 
 
@@ -368,8 +369,11 @@ def _points_arrays(prefix: str, points: list[Point]) -> dict[str, np.ndarray]:
 
 
 def _branch_arrays(b: _Branch) -> dict[str, np.ndarray]:
-    """A period-one branch as arrays for ``branch_cache`` (its sweeps' points and events)."""
+    """A branch as arrays for ``branch_cache``: its sweeps' points and events, and for a doubled
+    branch the flip point it is born at."""
     out: dict[str, np.ndarray] = {"sweeps": np.array(len(b.sweeps))}
+    if b.born is not None:
+        out.update(_points_arrays("born_", [b.born]))
     for i, sw in enumerate(b.sweeps):
         pre = f"s{i}_"
         out[f"{pre}meta"] = np.array([sw.strides, sw.direction, sw.cap], dtype=float)
@@ -392,7 +396,10 @@ def _points_from(a: dict[str, np.ndarray], prefix: str, n: int) -> list[Point]:
 
 def _branch_from_arrays(gait: str, a: dict[str, np.ndarray]) -> _Branch:
     """The inverse of ``_branch_arrays``; ``ValueError`` (or ``KeyError``) if the arrays are not
-    a branch's."""
+    a ``gait`` branch's (a period-one branch: two sweeps of one stride; a doubled one: one sweep
+    of its strides and the flip it is born at)."""
+    doubled = gait not in PERIOD_ONE
+    strides_expected = DOUBLED[gait][1] if doubled else 1
     sweeps = []
     for i in range(int(a["sweeps"])):
         pre = f"s{i}_"
@@ -401,16 +408,26 @@ def _branch_from_arrays(gait: str, a: dict[str, np.ndarray]) -> _Branch:
         sw.points = _points_from(a, pre, len(a[f"{pre}u"]))
         kinds, index = a[f"{pre}ev_kind"], a[f"{pre}ev_index"]
         pts = _points_from(a, f"{pre}ev_", len(kinds))
-        if not sw.points or len(index) != len(kinds) or strides != 1 or direction not in (-1, 1):
-            raise ValueError("branch cache: not a period-one branch")
+        if (
+            not sw.points
+            or len(index) != len(kinds)
+            or strides != strides_expected
+            or direction not in (-1, 1)
+        ):
+            raise ValueError(f"branch cache: not a {gait} branch")
         if len(index) and not (0 <= index.min() and index.max() < len(sw.points)):
             raise ValueError("branch cache: an event index outside its sweep")
         sw.events = [Event(str(k), p, int(j)) for k, p, j in zip(kinds, pts, index, strict=True)]
         sw.end = str(a[f"{pre}end"])
         sweeps.append(sw)
-    if len(sweeps) != 2:
-        raise ValueError("branch cache: a period-one branch has two sweeps")
-    return _Branch(gait, sweeps)
+    if len(sweeps) != (1 if doubled else 2):
+        raise ValueError("branch cache: a period-one branch has two sweeps, a doubled one one")
+    b = _Branch(gait, sweeps)
+    if doubled:
+        (b.born,) = _points_from(a, "born_", 1)
+    elif "born_u" in a:
+        raise ValueError("branch cache: a period-one branch is born at no flip")
+    return b
 
 
 def _hermite(a: Point, b: Point, slope_rad: float) -> np.ndarray:
@@ -594,11 +611,47 @@ def _orbit(x: np.ndarray, slope_rad: float, n: int) -> np.ndarray:
     return out
 
 
+#: where this process's complete branches came from (``_branch``, ``_complete_branch``): "cache"
+#: (read back whole) or "computed"
+completed_from: dict[str, str] = {}
+
+
+def _stored_complete(gait: str) -> _Branch | None:
+    """The ``gait`` branch continued to both of its ends as an earlier process of the same code
+    stored it (``branch_cache`` name ``<gait>-complete``), or None."""
+    arrays = branch_cache.load(f"{gait}-complete")
+    if arrays is None:
+        return None
+    try:
+        b = _branch_from_arrays(gait, arrays)
+    except (ValueError, KeyError, TypeError, IndexError):
+        return None
+    if not all(sw.end for sw in b.sweeps):
+        return None
+    completed_from[gait] = "cache"
+    return b
+
+
+def _complete_branch(gait: str) -> _Branch:
+    """The ``gait`` branch continued to both of its ends; completed here (and stored for the next
+    process) unless ``_branch`` read it back whole. Read back or computed, its points are the
+    same bit for bit (the sweeps go through fixed chunk boundaries)."""
+    b = _branch(gait)
+    if completed_from.get(gait) == "cache":
+        return b
+    b.complete()  # (a branch may have reached its ends already, looking for its flip)
+    completed_from[gait] = "computed"
+    path = branch_cache.path_for(f"{gait}-complete")
+    if path is not None and not path.is_file():
+        branch_cache.save(f"{gait}-complete", _branch_arrays(b))
+    return b
+
+
 @cache
 def branch_data(gait: str) -> BranchData:
-    """The whole ``gait`` branch, continued to both of its ends (seconds for the doubled ones)."""
-    b = _branch(gait)
-    b.complete()
+    """The whole ``gait`` branch, continued to both of its ends (seconds for the doubled ones;
+    milliseconds where an earlier process of the same code stored it, ``_complete_branch``)."""
+    b = _complete_branch(gait)
     pts = b.points()
     n = b.strides
     if b.born is not None:  # the doubled orbit starts at the parent's flip point
@@ -731,6 +784,8 @@ def prepare() -> None:
                 stored = None
         prepared_from = "cache" if stored is not None else "computed"
     branch = _branch("long")
+    if stored is None and completed_from.get("long") == "cache":  # read back whole (_branch)
+        stored, prepared_from = branch, "cache"
     reach = [sw.reach for sw in branch.sweeps]
     for slope in PREPARED_SLOPES_RAD:
         branch.covers(slope)
