@@ -29,10 +29,12 @@ setup: $(STAMP_BUILD) $(VENV)/bin/ros2
 $(VENV)/bin/ros2: scripts/ros2 $(STAMP_VENV)
 	install -m 755 scripts/ros2 $@
 
+# --no-compile: no bytecode at install for the many modules never imported (13 s of a 35 s
+# install here); Python writes it at a module's first import
 $(STAMP_VENV): requirements.txt
 	@test -x $(VPY) || $(PYTHON) -m venv $(VENV)
 	$(VPY) -m pip install --quiet --disable-pip-version-check --upgrade pip
-	$(VPY) -m pip install --quiet --disable-pip-version-check -r requirements.txt
+	$(VPY) -m pip install --quiet --disable-pip-version-check --no-compile -r requirements.txt
 	@touch $@
 
 $(STAMP_BUILD): $(STAMP_VENV) $(MSG_SOURCES) $(PKG_SOURCES)
