@@ -318,7 +318,7 @@ def pushed_valley(r) -> bool:
 
 def rate_chunk(c: RateChunk) -> tuple[tuple, list[tuple[float, float]]]:
     """A row of ``RATE_COLUMNS`` and, for every pushed valley (``pushed_valley``), its impulse
-    and its dip past the allowance (l; negative: above the allowance)."""
+    and its dip past the allowance (l; negative: within it)."""
     import time
 
     data = random_terrain(c.seed, TerrainSpec(steps=c.steps), lambda_=c.lambda_)

@@ -92,6 +92,15 @@ def test_a_stored_complete_branch_gives_the_computed_branch_bit_for_bit(tmp_path
     for gait, arrays in (("period4", p2), ("long", p2), ("period2", short)):
         with pytest.raises(ValueError):
             poincare._branch_from_arrays(gait, arrays)
+    # a damaged file is not read, and the process that computes the branch again replaces it
+    damaged = next(tmp_path.glob("branch-short-complete-*.npz"))
+    damaged.write_bytes(damaged.read_bytes()[:100])
+    out = subprocess.run([sys.executable, "-c", COMPLETE, "short"],
+                         capture_output=True, text=True, check=True, env=env)  # fmt: skip
+    assert out.stderr.strip().splitlines()[-1] == "[('short', 'computed')]"
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setenv(branch_cache.ENV, str(tmp_path))
+        assert branch_cache.load("short-complete") is not None
 
 
 @pytest.fixture(scope="module")

@@ -268,6 +268,7 @@ class _Branch:
         self.gait = gait
         self.sweeps: list[_Sweep] = []
         self.born: Point | None = None  # the flip point of the parent (period doubled)
+        self.read_back_whole = False  # read from the cache complete (``_stored_complete``)
         if sweeps is not None:  # read back (``branch_cache``): nothing to compute
             self.sweeps = sweeps
             self.strides = sweeps[0].strides
@@ -612,7 +613,8 @@ def _orbit(x: np.ndarray, slope_rad: float, n: int) -> np.ndarray:
 
 
 #: where this process's complete branches came from (``_branch``, ``_complete_branch``): "cache"
-#: (read back whole) or "computed"
+#: (read back whole) or "computed"; what is reported, not what decides (that is the branch's own
+#: ``read_back_whole``: this record outlives a branch dropped from ``_BRANCHES``)
 completed_from: dict[str, str] = {}
 
 
@@ -628,6 +630,7 @@ def _stored_complete(gait: str) -> _Branch | None:
         return None
     if not all(sw.end for sw in b.sweeps):
         return None
+    b.read_back_whole = True
     completed_from[gait] = "cache"
     return b
 
@@ -637,13 +640,13 @@ def _complete_branch(gait: str) -> _Branch:
     process) unless ``_branch`` read it back whole. Read back or computed, its points are the
     same bit for bit (the sweeps go through fixed chunk boundaries)."""
     b = _branch(gait)
-    if completed_from.get(gait) == "cache":
+    if b.read_back_whole:
         return b
     b.complete()  # (a branch may have reached its ends already, looking for its flip)
     completed_from[gait] = "computed"
-    path = branch_cache.path_for(f"{gait}-complete")
-    if path is not None and not path.is_file():
-        branch_cache.save(f"{gait}-complete", _branch_arrays(b))
+    # stored whether or not a file is there: one that was (``_branch`` did not read it) was
+    # damaged or of a branch begun here before it was written; either way this one is whole
+    branch_cache.save(f"{gait}-complete", _branch_arrays(b))
     return b
 
 
@@ -784,7 +787,7 @@ def prepare() -> None:
                 stored = None
         prepared_from = "cache" if stored is not None else "computed"
     branch = _branch("long")
-    if stored is None and completed_from.get("long") == "cache":  # read back whole (_branch)
+    if stored is None and branch.read_back_whole:  # (``_branch`` read the complete one)
         stored, prepared_from = branch, "cache"
     reach = [sw.reach for sw in branch.sweeps]
     for slope in PREPARED_SLOPES_RAD:
