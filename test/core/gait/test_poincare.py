@@ -10,6 +10,7 @@ passive walker simulated from near it settles on it), and where the period-one b
 
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
 
@@ -305,7 +306,10 @@ def test_gait_table_follows_the_long_branch_until_it_loses_stability():
 def test_lookups_are_bit_identical_whatever_was_asked_first():
     """The stack's supervisor (which continues the long branch over 1e-5..0.05 at start) and an
     in-process walker_sim (which extends it as asked) must give the same reference bit for bit:
-    branches are extended through fixed chunk boundaries. Each order runs in a fresh process."""
+    branches are extended through fixed chunk boundaries. Each order runs in a fresh process,
+    with the branch cache off: every process computes (a complete branch read back would answer
+    every order alike; the cache has its own test, test_branch_cache.py)."""
+    env = dict(os.environ, WALKER_ROS_BRANCH_CACHE="0")
     code = (
         "import sys\n"
         "from walker_ros.core.gait import poincare as P\n"
@@ -315,7 +319,11 @@ def test_lookups_are_bit_identical_whatever_was_asked_first():
     )
     outs = {
         subprocess.run(
-            [sys.executable, "-c", code, *order], capture_output=True, text=True, check=True
+            [sys.executable, "-c", code, *order],
+            capture_output=True,
+            text=True,
+            check=True,
+            env=env,
         ).stdout
         for order in ([], ["prepare"], ["0.05", "0.0009"], ["0.0031", "0.1"])
     }
