@@ -244,3 +244,43 @@ def test_a_sim_whose_graph_is_not_up_looks_for_it_ten_times_a_second_then_twice(
     finally:
         node.destroy_node()
         rclpy.shutdown()
+
+
+def test_a_publish_that_blocks_inside_the_middleware_is_counted_timed_and_reported():
+    """A stopped reader can hold a writer's publish call inside Fast DDS (docs/reliability.md):
+    a write longer than PUBLISH_BLOCKED_S is counted, the longest kept in ms, and reported with
+    its topic; quick writes are only counted as sent."""
+    import time
+    from collections import Counter
+
+    from walker_ros.ros.node_base import (
+        BLOCKED_KEY,
+        LONGEST_BLOCKED_KEY,
+        PUBLISH_BLOCKED_S,
+        CountingPublisher,
+    )
+
+    class Writer:
+        topic_name = "/walker/joint_states"
+
+        def __init__(self) -> None:
+            self.hold_s = 0.0
+
+        def publish(self, msg) -> None:
+            time.sleep(self.hold_s)
+
+    w, counters, told = Writer(), Counter(), []
+    pub = CountingPublisher(w, counters, None, lambda topic, s: told.append((topic, s)))
+    for _ in range(3):
+        pub.publish(b"x")
+    assert counters["published /walker/joint_states"] == 3
+    assert BLOCKED_KEY not in counters and LONGEST_BLOCKED_KEY not in counters and not told
+    for hold in (PUBLISH_BLOCKED_S + 0.2, PUBLISH_BLOCKED_S + 0.05):
+        w.hold_s = hold
+        pub.publish(b"x")
+    assert counters["published /walker/joint_states"] == 5
+    assert counters[BLOCKED_KEY] == 2
+    # the longer of the two, in ms
+    assert counters[LONGEST_BLOCKED_KEY] == round(1000 * max(s for _, s in told))
+    assert [t for t, _ in told] == ["/walker/joint_states"] * 2
+    assert told[0][1] >= PUBLISH_BLOCKED_S + 0.2 and told[1][1] >= PUBLISH_BLOCKED_S + 0.05

@@ -27,6 +27,10 @@ from stack_helpers import (
     write_scenario,
 )
 
+from walker_ros.core.sim.protocol_params import ProtocolParams
+from walker_ros.ros.node_base import LONGEST_BLOCKED_KEY
+
+RECORDER_TIMEOUT_S = ProtocolParams.recorder_timeout_s
 WALK = "name: walk\nsteps: {steps}\nlambda: 0.5\nslope: 0.009\nreference: fixed\ncontrol: dclf\n"
 
 
@@ -473,8 +477,17 @@ def _stop_the_recorder(tmp_path, seconds: float):
     assert sent["/walker/joint_states"] == len(js_s) + lost.get("/walker/joint_states", 0), out
     reports = diagnostics_values(got["/diagnostics"], "/walker/sim")
     sim = reports[-1]
-    # (twice in CI the sim held for the whole stop and counted no stall: say what it reported,
-    # in order, with the launcher's output - docs/reliability.md)
+    blocked_ms = int(sim.get(LONGEST_BLOCKED_KEY, 0))
+    if "recorder stalls" not in sim and blocked_ms > 1000 * RECORDER_TIMEOUT_S:
+        # The other outcome, and not the stack's: the recorder was stopped while it held the
+        # lock of its shared-memory port, so the sim's next publish to it blocked inside Fast
+        # DDS until the recorder went on (measured with a bare rclpy pair, docs/reliability.md).
+        # No timeout of the sim's could act, and the sim says so: a blocked publish longer than
+        # recorder_timeout_s, and a warning naming the topic. (Twice in CI, and once beside CPU
+        # hogs, this failed here before the sim measured its publish calls.)
+        assert "blocked for" in out and "inside the middleware" in out, out
+        assert not lost, (lost, out)  # held, not walked on: nothing can be missing
+        return proc, out, bag, lost
     assert "recorder stalls" in sim, f"no recorder stall: the sim's reports {reports}\n{out}"
     assert int(sim["recorder stalls"]) == 1, out  # the sim walked on once, and paced again:
     assert "the recorder makes progress again" in out

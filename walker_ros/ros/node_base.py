@@ -40,23 +40,54 @@ EXIT_OK = exit_codes.OK
 EXIT_CONFIG = exit_codes.BAD_INPUT
 
 
-class CountingPublisher:
-    """A publisher and the number of messages it sent, so a recording can be checked against it."""
+#: A publish call longer than this is counted and logged as blocked (``CountingPublisher``).
+PUBLISH_BLOCKED_S = 0.5
+BLOCKED_KEY = "publish calls blocked"
+LONGEST_BLOCKED_KEY = "longest blocked publish (ms)"
 
-    def __init__(self, pub, counters: Counter, prof: profile.Profile | None = None) -> None:
+
+class CountingPublisher:
+    """A publisher and the number of messages it sent, so a recording can be checked against it.
+
+    It also times each write: a write can block inside the middleware for as long as a reader's
+    process is stopped (SIGSTOP, a debugger) while it holds the lock of its Fast DDS
+    shared-memory port, which every writer to that reader takes to push a sample. Measured with
+    a bare rclpy writer and reader (no walker code): 2 of 392 stops of the reader of 300 ms held
+    a publish for 300 and 301 ms. Nothing in the node runs meanwhile (no timer, no timeout), so
+    a write longer than ``PUBLISH_BLOCKED_S`` is counted (``BLOCKED_KEY``, the longest in
+    ``LONGEST_BLOCKED_KEY``) and passed to ``on_blocked`` (the node logs it): a hold that no
+    timeout of the node's could end is then visible on /diagnostics (docs/reliability.md). The
+    two clock reads cost about 0.1 us a write."""
+
+    def __init__(
+        self,
+        pub,
+        counters: Counter,
+        prof: profile.Profile | None = None,
+        on_blocked: Callable[[str, float], None] | None = None,
+    ) -> None:
         self.pub = pub
         self.counters = counters
         self.key = f"published {pub.topic_name}"
         self.sent = 0
+        self.on_blocked = on_blocked
         if prof is not None:  # WALKER_ROS_PROFILE=1: the middleware's write, timed
             self._write = prof.timed("publish", pub.topic_name, pub.publish)
         else:
             self._write = pub.publish
 
     def publish(self, msg) -> None:
+        t0 = time.monotonic()
         self._write(msg)
+        took_s = time.monotonic() - t0
         self.sent += 1
         self.counters[self.key] = self.sent
+        if took_s > PUBLISH_BLOCKED_S:
+            self.counters[BLOCKED_KEY] += 1
+            longest = max(self.counters[LONGEST_BLOCKED_KEY], round(took_s * 1000.0))
+            self.counters[LONGEST_BLOCKED_KEY] = longest
+            if self.on_blocked is not None:
+                self.on_blocked(self.pub.topic_name, took_s)
 
     def __getattr__(self, name: str):
         return getattr(self.pub, name)
@@ -283,7 +314,14 @@ class WalkerNode(SimTimeNode):
     def publisher(self, msg_type, topic: str, profile) -> CountingPublisher:
         """A publisher that counts what it sent (reported on /diagnostics as 'published ...')."""
         pub = self.create_publisher(msg_type, topic, profile)
-        return CountingPublisher(pub, self.counters, self.profile)
+        return CountingPublisher(pub, self.counters, self.profile, self._publish_blocked)
+
+    def _publish_blocked(self, topic: str, took_s: float) -> None:
+        self.get_logger().warning(
+            f"publishing on {topic} blocked for {took_s:.1f} s inside the middleware: is a "
+            "reader's process stopped (SIGSTOP, a debugger)? A stopped reader can hold the lock "
+            "of its shared-memory port; nothing in this node ran meanwhile (docs/reliability.md)"
+        )
 
     # -- input --------------------------------------------------------------------------------
     def subscribe(
