@@ -255,6 +255,7 @@ def test_a_publish_that_blocks_inside_the_middleware_is_counted_timed_and_report
 
     from walker_ros.ros.node_base import (
         BLOCKED_KEY,
+        BLOCKED_TOTAL_KEY,
         LONGEST_BLOCKED_KEY,
         PUBLISH_BLOCKED_S,
         CountingPublisher,
@@ -274,13 +275,14 @@ def test_a_publish_that_blocks_inside_the_middleware_is_counted_timed_and_report
     for _ in range(3):
         pub.publish(b"x")
     assert counters["published /walker/joint_states"] == 3
-    assert BLOCKED_KEY not in counters and LONGEST_BLOCKED_KEY not in counters and not told
+    assert not told and not {BLOCKED_KEY, BLOCKED_TOTAL_KEY, LONGEST_BLOCKED_KEY} & set(counters)
     for hold in (PUBLISH_BLOCKED_S + 0.2, PUBLISH_BLOCKED_S + 0.05):
         w.hold_s = hold
         pub.publish(b"x")
     assert counters["published /walker/joint_states"] == 5
     assert counters[BLOCKED_KEY] == 2
-    # the longer of the two, in ms
+    # the longer of the two, and the sum of both, in ms
     assert counters[LONGEST_BLOCKED_KEY] == round(1000 * max(s for _, s in told))
+    assert counters[BLOCKED_TOTAL_KEY] == sum(round(1000 * s) for _, s in told)
     assert [t for t, _ in told] == ["/walker/joint_states"] * 2
     assert told[0][1] >= PUBLISH_BLOCKED_S + 0.2 and told[1][1] >= PUBLISH_BLOCKED_S + 0.05

@@ -28,7 +28,7 @@ from stack_helpers import (
 )
 
 from walker_ros.core.sim.protocol_params import ProtocolParams
-from walker_ros.ros.node_base import LONGEST_BLOCKED_KEY
+from walker_ros.ros.node_base import BLOCKED_KEY, BLOCKED_TOTAL_KEY
 
 RECORDER_TIMEOUT_S = ProtocolParams.recorder_timeout_s
 WALK = "name: walk\nsteps: {steps}\nlambda: 0.5\nslope: 0.009\nreference: fixed\ncontrol: dclf\n"
@@ -477,14 +477,16 @@ def _stop_the_recorder(tmp_path, seconds: float):
     assert sent["/walker/joint_states"] == len(js_s) + lost.get("/walker/joint_states", 0), out
     reports = diagnostics_values(got["/diagnostics"], "/walker/sim")
     sim = reports[-1]
-    blocked_ms = int(sim.get(LONGEST_BLOCKED_KEY, 0))
-    if "recorder stalls" not in sim and blocked_ms > 1000 * RECORDER_TIMEOUT_S:
+    held_s = int(sim.get(BLOCKED_TOTAL_KEY, 0)) / 1000.0
+    if "recorder stalls" not in sim and held_s > seconds - RECORDER_TIMEOUT_S:
         # The other outcome, and not the stack's: the recorder was stopped while it held the
-        # lock of its shared-memory port, so the sim's next publish to it blocked inside Fast
-        # DDS until the recorder went on (measured with a bare rclpy pair, docs/reliability.md).
-        # No timeout of the sim's could act, and the sim says so: a blocked publish longer than
-        # recorder_timeout_s, and a warning naming the topic. (Twice in CI, and once beside CPU
-        # hogs, this failed here before the sim measured its publish calls.)
+        # lock of its shared-memory port, so the sim's publish calls to it were held inside Fast
+        # DDS (in steps of whole seconds, seen 1-3 s) until the recorder went on (measured with a
+        # bare rclpy pair, docs/reliability.md). Held that long, the sim was free for less than
+        # recorder_timeout_s of the stop, so its timeout could not act; and it says so: the time
+        # in blocked publish calls, and a warning naming each topic. (Twice in CI, once beside
+        # CPU hogs and once in a fresh-clone run, ci77, this failed here before the sim measured
+        # its publish calls: there 8.0 s held in four calls of 1-3 s.)
         assert "blocked for" in out and "inside the middleware" in out, out
         assert not lost, (lost, out)  # held, not walked on: nothing can be missing
         return proc, out, bag, lost
@@ -786,17 +788,22 @@ def test_a_stalled_recorder_pauses_the_simulation_and_nothing_is_lost(tmp_path, 
 
         n = len(sim_reports())
 
+        def held() -> bool:  # the stop's other outcome: the recorder stopped with its
+            # shared-memory port locked holds the sim's publish calls (docs/reliability.md)
+            return any(BLOCKED_KEY in r for r in sim_reports()[n:])
+
         def paused() -> bool:  # two reports after the stop at one tick (a report sent before
             # the pause may still arrive after the sleep, so not simply the next two)
             since = sim_reports()[n:]
-            return len(since) >= 2 and since[-1]["tick"] == since[-2]["tick"]
+            return held() or (len(since) >= 2 and since[-1]["tick"] == since[-2]["tick"])
 
         ros_graph.spin_until(paused, 60, "two sim reports at one tick (the sim paused)")
         first, second = sim_reports()[-2:]
     finally:
         os.kill(procs["recorder"].pid, signal.SIGCONT)
-    assert first["tick"] == second["tick"], (first, second)  # paused, not walking on
-    assert int(second["waits for the recorder"]) >= 1
+    if not held():
+        assert first["tick"] == second["tick"], (first, second)  # paused, not walking on
+        assert int(second["waits for the recorder"]) >= 1
     assert int(second.get("recorder stalls", 0)) == 0, second  # paused, it did not walk on
     assert procs["sim"].proc.wait(300) == 0, procs["sim"].output()
     for name in ("slope_estimator", "gait_supervisor"):

@@ -44,6 +44,7 @@ EXIT_CONFIG = exit_codes.BAD_INPUT
 PUBLISH_BLOCKED_S = 0.5
 BLOCKED_KEY = "publish calls blocked"
 LONGEST_BLOCKED_KEY = "longest blocked publish (ms)"
+BLOCKED_TOTAL_KEY = "time in blocked publish calls (ms)"
 
 
 class CountingPublisher:
@@ -54,10 +55,12 @@ class CountingPublisher:
     shared-memory port, which every writer to that reader takes to push a sample. Measured with
     a bare rclpy writer and reader (no walker code): 2 of 392 stops of the reader of 300 ms held
     a publish for 300 and 301 ms. Nothing in the node runs meanwhile (no timer, no timeout), so
-    a write longer than ``PUBLISH_BLOCKED_S`` is counted (``BLOCKED_KEY``, the longest in
-    ``LONGEST_BLOCKED_KEY``) and passed to ``on_blocked`` (the node logs it): a hold that no
-    timeout of the node's could end is then visible on /diagnostics (docs/reliability.md). The
-    two clock reads cost about 0.1 us a write."""
+    a write longer than ``PUBLISH_BLOCKED_S`` is counted (``BLOCKED_KEY``; the time in such
+    writes in ``BLOCKED_TOTAL_KEY``, the longest in ``LONGEST_BLOCKED_KEY``) and passed to
+    ``on_blocked`` (the node logs it): a hold that no timeout of the node's could end is then
+    visible on /diagnostics (docs/reliability.md). In the stack a held write returns after whole
+    seconds (1, 2, 3 s were seen) and the next one is held again, so a node creeps on while the
+    reader is stopped. The two clock reads cost about 0.1 us a write."""
 
     def __init__(
         self,
@@ -83,9 +86,10 @@ class CountingPublisher:
         self.sent += 1
         self.counters[self.key] = self.sent
         if took_s > PUBLISH_BLOCKED_S:
+            took_ms = round(took_s * 1000.0)
             self.counters[BLOCKED_KEY] += 1
-            longest = max(self.counters[LONGEST_BLOCKED_KEY], round(took_s * 1000.0))
-            self.counters[LONGEST_BLOCKED_KEY] = longest
+            self.counters[BLOCKED_TOTAL_KEY] += took_ms
+            self.counters[LONGEST_BLOCKED_KEY] = max(self.counters[LONGEST_BLOCKED_KEY], took_ms)
             if self.on_blocked is not None:
                 self.on_blocked(self.pub.topic_name, took_s)
 
